@@ -1,7 +1,8 @@
 // Accumulates one band of the visibility buffer into per-face fixed-point sums
 // (face_stats_shared.h). Each invocation walks a run of kFaceStatsRunLength
 // pixels of one row; per pixel won by a face and falling inside the real photo
-// it adds the bilinear colour and gradient magnitude at the distorted position
+// it adds the bilinear colour and gradient magnitude (only inside a surface,
+// see sameSurface) at the distorted position
 // and |cos| between the face normal (precomputed per photo by
 // face_stats_subpixel.comp) and the pixel's ray, in registers, and
 // flushes them with 64-bit atomicAdd only when the face changes or the run
@@ -70,10 +71,16 @@ void main() {
             const vec2 ideal = idealPixelToNormalized(pc.camera, vec2(float(x) + 0.5f, py));
             const vec2 pos = normalizedToPhotoPixel(pc.camera, ideal);
             if (!insidePhoto(pos, pc.photo_width, pc.photo_height)) continue;
+            if (maskedTexel(photo[nearestTexel(pos, pc.photo_width)])) continue;
             const BilinearTaps t = bilinearTaps(pos, pc.photo_width, pc.photo_height);
             const vec3 colour = bilerpRgb8(photo[t.i00], photo[t.i10], photo[t.i01], photo[t.i11], t.tx, t.ty);
             const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
-            acc_gmi += toFixed(g);
+            const uint i = row * pc.frame_width + x;
+            const bool inside = (x == 0u || sameSurface(key, keys[i - 1u], pc.depth_tolerance)) &&
+                                (x + 1u == pc.frame_width || sameSurface(key, keys[i + 1u], pc.depth_tolerance)) &&
+                                (row == 0u || sameSurface(key, keys[i - pc.frame_width], pc.depth_tolerance)) &&
+                                (row + 1u == pc.band_rows || sameSurface(key, keys[i + pc.frame_width], pc.depth_tolerance));
+            if (inside) acc_gmi += toFixed(g);
             acc_cos += toFixed(viewCosine(normal, vec3(ideal, 1.0f)));
             acc_r += toFixed(colour.x);
             acc_g += toFixed(colour.y);

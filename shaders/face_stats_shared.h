@@ -197,6 +197,33 @@ VKTEX_FN bool insidePhoto(vec2 pos, uint width, uint height) {
     return pos.x >= 0.0f && pos.y >= 0.0f && pos.x < float(width) && pos.y < float(height);
 }
 
+// GMI counts the gradient only at pixels inside a surface: a pixel whose four
+// neighbours in the visibility buffer (left, right, up, down) all hold the
+// same face or a surface within `tolerance` (relative depth) of it. At a
+// silhouette or an occlusion edge the photo's gradient is the contrast between
+// two surfaces (or the background), not the face's own texture; counted, it
+// makes a face seen edge-on on a silhouette look like the sharpest view of it.
+// Neighbours outside the frame, or outside the band being accumulated (the
+// statistics see one band at a time), count as the same surface.
+VKTEX_FN bool sameSurface(uint64_t key, uint64_t neighbour, float tolerance) {
+    if (neighbour == kEmptyKey) return false;
+    if (keyFace(neighbour) == keyFace(key)) return true;
+    VKTEX_PRECISE float ratio = keyInverseDepth(key) / keyInverseDepth(neighbour);  // z_neighbour / z
+    return ratio <= 1.0f + tolerance && ratio >= 1.0f / (1.0f + tolerance);
+}
+
+// Masks: a photo texel whose alpha is 0 is ignored — by the statistics and by
+// texel sampling alike. Per-photo masks (DIR/masks/<photo>.png, zero = ignore,
+// COLMAP's convention) are applied by zeroing the alpha of the decoded photo,
+// so a photo with its own transparent pixels behaves the same. The texel
+// tested is the one containing `pos`, which must be inside the photo.
+VKTEX_FN uint nearestTexel(vec2 pos, uint width) {
+    return uint(pos.y) * width + uint(pos.x);
+}
+VKTEX_FN bool maskedTexel(uint packed_rgba8) {
+    return (packed_rgba8 >> 24u) == 0u;
+}
+
 // Unit normal of a camera-space triangle, or zero when it is degenerate. The
 // cross product is scaled by its largest component before normalizing, so tiny
 // faces do not underflow.

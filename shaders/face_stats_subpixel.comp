@@ -76,6 +76,7 @@ void main() {
         const vec2 ideal = cameraToNormalized(centre);
         const vec2 pos = normalizedToPhotoPixel(pc.camera, ideal);
         if (!insidePhoto(pos, pc.photo_width, pc.photo_height)) continue;
+        if (maskedTexel(photo[nearestTexel(pos, pc.photo_width)])) continue;
         if (pc.mode == kSubpixelModeTest) testFace(f, centre, ideal);
         else sampleFace(f, a, b, c, centre, pos);
     }

@@ -86,7 +86,7 @@ protected:
         writeModel(sparse, names_);
         for (const auto& n : names_) writePhoto(dir_ / "images" / n, kCamW, kCamH);
     }
-    vktex::SceneOptions options() const { return {dir_, std::nullopt}; }
+    vktex::SceneOptions options() const { return {dir_, std::nullopt, std::nullopt}; }
 
     fs::path dir_;
     const std::vector<std::string> names_ = {"a.png", "b.png", "c.png"};
@@ -213,7 +213,7 @@ TEST_F(SceneLayoutTest, ImagesDirOverride) {
     writeModel(dir_ / "sparse", names_);
     const fs::path elsewhere = dir_ / "photos_elsewhere";
     for (const auto& n : names_) writePhoto(elsewhere / n, kCamW, kCamH);
-    const vktex::Scene s = vktex::loadScene({dir_, elsewhere});
+    const vktex::Scene s = vktex::loadScene({dir_, elsewhere, std::nullopt});
     EXPECT_EQ(s.images_dir, elsewhere);
     EXPECT_EQ(s.photos[0].path, elsewhere / "a.png");
     expectAllFound(s, 3);
@@ -224,7 +224,7 @@ TEST_F(SceneLayoutTest, MissingImagesDirIsAnErrorNamingIt) {
     EXPECT_EQ(errorOf([&] { vktex::loadScene(options()); }),
               "photo directory " + (dir_ / "images").string() + " does not exist");
     const fs::path other = dir_ / "nowhere";
-    EXPECT_NE(errorOf([&] { vktex::loadScene({dir_, other}); }).find(other.string()),
+    EXPECT_NE(errorOf([&] { vktex::loadScene({dir_, other, std::nullopt}); }).find(other.string()),
               std::string::npos);
 }
 
@@ -251,7 +251,7 @@ constexpr double kSceauxFx = 2985.3283429154812, kSceauxCx = 1452.6358632578272,
 TEST(SceneReal, SceauxFindsAllElevenPhotos) {
     if (!fs::exists(kSceaux)) GTEST_SKIP() << kSceaux << " not present";
     WarningRecorder rec;
-    const vktex::Scene s = vktex::loadScene({kSceaux, std::nullopt});
+    const vktex::Scene s = vktex::loadScene({kSceaux, std::nullopt, std::nullopt});
     EXPECT_EQ(s.sparse_dir, kSceaux / "sparse");
     ASSERT_EQ(s.photos.size(), kSceauxPhotos);
     EXPECT_EQ(s.photosFound(), kSceauxPhotos);
@@ -290,7 +290,7 @@ TEST_F(SceneLayoutTest, SceauxWithOnePhotoDeletedWarnsExactlyThatOne) {
 
 TEST(SceneReal, EmbeddedHalfSizeSample) {
     WarningRecorder rec;
-    const vktex::Scene s = vktex::loadScene({kSample, std::nullopt});
+    const vktex::Scene s = vktex::loadScene({kSample, std::nullopt, std::nullopt});
     ASSERT_EQ(s.photos.size(), kSceauxPhotos);
     EXPECT_EQ(s.photosFound(), kSceauxPhotos);
     for (const auto& p : s.photos) {

@@ -186,8 +186,11 @@ std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const 
     return stats.finishPhoto(photo_index, r.faces);
 }
 
-std::vector<FaceViewStats> cpuStats(const TestScene& s, const Rasterized& r, uint32_t photo_index = 0) {
-    return faceStatsCpu(s.mesh, s.view, r.buffer, r.faces, s.photo, s.camera, photo_index);
+// `band_rows`: the band height the GPU side used (its GMI surface test sees
+// one band at a time), 0 = one band.
+std::vector<FaceViewStats> cpuStats(const TestScene& s, const Rasterized& r, uint32_t photo_index = 0,
+                                    int band_rows = 0) {
+    return faceStatsCpu(s.mesh, s.view, r.buffer, r.faces, s.photo, s.camera, photo_index, band_rows);
 }
 
 void expectNearRel(double got, double want, const char* what, uint32_t face) {
@@ -372,10 +375,12 @@ TEST_F(FaceStats, BandsGiveTheSameStatsAsOneBand) {
             EXPECT_EQ(banded[i].face, whole[i].face);
             EXPECT_EQ(banded[i].visible_pixels, whole[i].visible_pixels);
             EXPECT_EQ(banded[i].subpixel, whole[i].subpixel);
-            EXPECT_EQ(banded[i].gmi, whole[i].gmi);
             EXPECT_EQ(banded[i].mean_cos, whole[i].mean_cos);
             EXPECT_EQ(banded[i].mean_colour, whole[i].mean_colour);
         }
+        // GMI's surface test sees one band at a time (face_stats_shared.h
+        // sameSurface): the same as the CPU reference told the band height.
+        expectSameStats(banded, cpuStats(s, r, 0, rows));
     }
 }
 
@@ -436,7 +441,9 @@ TEST_F(FaceStats, StepEdgeGivesEdgeLengthTimesSobelResponse) {
     const std::vector<FaceViewStats> stats = gpuStats(ctx(), s, r, kH);
     ASSERT_EQ(stats.size(), 2u);
     const double contrast = shader::luminance8(0xFFFFFFFFu);
-    const double expected_gmi = kRows * (2 * 0.5) * contrast;
+    // The quad's top and bottom rows border empty pixels (its silhouette):
+    // their gradient is not counted (sameSurface), the other rows' is.
+    const double expected_gmi = (kRows - 2) * (2 * 0.5) * contrast;
     EXPECT_NEAR(stats[0].gmi + stats[1].gmi, expected_gmi, 1e-6);
     // Columns 26..40 of 10..40 are white.
     double red = 0;
@@ -447,6 +454,24 @@ TEST_F(FaceStats, StepEdgeGivesEdgeLengthTimesSobelResponse) {
 
 // An undistorted camera with an ideal frame 5 px larger on each side and a wall
 // over all of it: exactly the photo's pixels count.
+// Masks (scene/mask.h) zero the photo's alpha: those pixels count for
+// nothing, in the GPU pass and the CPU reference alike.
+TEST_F(FaceStats, MaskedPixelsAreNotCounted) {
+    TestScene s = quadScene([](int, int) { return Rgb{51, 102, 204}; });
+    const Rasterized r = rasterize(s);
+    const std::vector<FaceViewStats> unmasked = gpuStats(ctx(), s, r, kH);
+    uint32_t before = 0;
+    for (const FaceViewStats& f : unmasked) before += f.visible_pixels;
+    ASSERT_EQ(before, uint32_t{kCols * kRows});
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < 20; ++x) s.photo.rgba8[4 * (static_cast<size_t>(y) * kW + x) + 3] = 0;  // columns 0..19
+    const std::vector<FaceViewStats> masked = gpuStats(ctx(), s, r, kH);
+    uint32_t after = 0;
+    for (const FaceViewStats& f : masked) after += f.visible_pixels;
+    EXPECT_EQ(after, uint32_t{(kCols - 10) * kRows});  // columns 10..19 of the quad's 10..40 are masked
+    expectSameStats(masked, cpuStats(s, r));
+}
+
 TEST_F(FaceStats, PixelsOutsideThePhotoAreNotCounted) {
     TestScene s;
     s.camera = pinhole(kW, kH, kF);
@@ -457,7 +482,7 @@ TEST_F(FaceStats, PixelsOutsideThePhotoAreNotCounted) {
     const std::vector<FaceViewStats> stats = gpuStats(ctx(), s, r, 9);
     ASSERT_EQ(stats.size(), 2u);
     EXPECT_EQ(stats[0].visible_pixels + stats[1].visible_pixels, uint32_t{kW * kH});
-    expectSameStats(stats, cpuStats(s, r));
+    expectSameStats(stats, cpuStats(s, r, 0, 9));
 }
 
 // A wall at depth 10 over the left part of the frame and sub-pixel faces: in
@@ -479,7 +504,7 @@ TEST_F(FaceStats, SubpixelFacesPassTheCentroidDepthTest) {
     for (const int rows : {kH, 21, 5}) {  // 21: the band edge right below row 20
         SCOPED_TRACE(cat("bands of ", rows, " rows"));
         const std::vector<FaceViewStats> stats = gpuStats(ctx(), s, r, rows);
-        expectSameStats(stats, cpuStats(s, r));
+        expectSameStats(stats, cpuStats(s, r, 0, rows));
         std::vector<uint32_t> seen;
         for (const FaceViewStats& f : stats) seen.push_back(f.face);
         EXPECT_EQ(seen, (std::vector<uint32_t>{0, 1, 2, 4, 6}));
@@ -512,7 +537,7 @@ TEST_F(FaceStats, MatchesTheGpuRasterizerEndToEnd) {
         raster.rasterizeBand(s.view, band);
         stats.accumulateBand(raster, s.view, band);
     }
-    expectSameStats(stats.finishPhoto(0, r.faces), cpuStats(s, r));
+    expectSameStats(stats.finishPhoto(0, r.faces), cpuStats(s, r, 0, bands[0].height));
 }
 
 TEST_F(FaceStats, RejectsBadInput) {

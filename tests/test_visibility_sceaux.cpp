@@ -22,7 +22,7 @@ TEST_F(SceauxVisibility, CentroidsOfWellSeenFacesLandOnThemselves) {
     const fs::path scene_dir = vktex::test::sharedScene("sceaux");
     if (scene_dir.empty()) GTEST_SKIP() << "../shared/scenes/sceaux not present";
     const vktex::Mesh mesh = vktex::loadMesh(scene_dir / "scene_mesh.ply");
-    const vktex::Scene scene = vktex::loadScene({scene_dir, std::nullopt});
+    const vktex::Scene scene = vktex::loadScene({scene_dir, std::nullopt, std::nullopt});
     vktex::VisibilityOptions options;
     options.keep_buffers = true;
     vktex::NoProgress quiet;

@@ -31,7 +31,7 @@ int runInfo(const ArgList& argv) {
 
     MeshLoadReport report;
     const Mesh mesh = loadMesh(mesh_path, &report);
-    SceneOptions options{scene_dir, std::nullopt};
+    SceneOptions options{scene_dir, std::nullopt, std::nullopt};
     if (auto images = args.value("images")) options.images_dir = *images;
     const Scene scene = loadScene(options);
 

@@ -54,7 +54,7 @@ int runVisibility(const ArgList& argv) {
     if (auto photo = args.value("photo")) options.photos.push_back(*photo);
 
     const Mesh mesh = loadMesh(args.required("mesh"));
-    SceneOptions scene_options{args.required("scene"), std::nullopt};
+    SceneOptions scene_options{args.required("scene"), std::nullopt, std::nullopt};
     if (auto images = args.value("images")) scene_options.images_dir = *images;
     const Scene scene = loadScene(scene_options);
 

@@ -70,6 +70,14 @@ Scene loadScene(const SceneOptions& options) {
     if (!fs::is_directory(scene.images_dir, ec))
         throw Error(cat("photo directory ", scene.images_dir.string(), " does not exist"));
 
+    if (options.masks_dir) {
+        if (!fs::is_directory(*options.masks_dir, ec))
+            throw Error(cat("mask directory ", options.masks_dir->string(), " does not exist"));
+        scene.masks_dir = *options.masks_dir;
+    } else if (fs::is_directory(options.scene_dir / "masks", ec)) {
+        scene.masks_dir = options.scene_dir / "masks";
+    }
+
     scene.photos.reserve(scene.model.images.size());
     for (size_t i = 0; i < scene.model.images.size(); ++i) {
         const ColmapImage& image = scene.model.images[i];
@@ -87,7 +95,21 @@ Scene loadScene(const SceneOptions& options) {
             photo.width = header.width;
             photo.height = header.height;
         }
+        if (!scene.masks_dir.empty()) {
+            fs::path mask = scene.masks_dir / name;
+            mask += ".png";
+            if (fs::is_regular_file(mask, ec)) photo.mask_path = mask;
+        }
         scene.photos.push_back(std::move(photo));
+    }
+    if (!scene.masks_dir.empty()) {
+        size_t masks = 0;
+        for (const ScenePhoto& p : scene.photos) masks += p.mask_path.empty() ? 0 : 1;
+        if (masks == 0)
+            log::warn(cat("mask directory ", scene.masks_dir.string(), " holds no mask for any photo (expected <image name>.png, e.g. ",
+                          scene.model.images.empty() ? std::string("IMG.jpg") : scene.model.images[0].name, ".png)"));
+        else
+            log::info(cat("masks: ", masks, " of ", scene.photos.size(), " photos have one"));
     }
 
     const size_t missing = scene.photosMissing();

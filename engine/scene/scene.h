@@ -23,6 +23,9 @@ struct SceneOptions {
     std::filesystem::path scene_dir;
     // Where the photos are; DIR/images when unset.
     std::optional<std::filesystem::path> images_dir;
+    // Where per-photo masks are; DIR/masks when unset (and then optional: no
+    // such folder means no masks). A folder given here must exist.
+    std::optional<std::filesystem::path> masks_dir;
 };
 
 // The folder holding the COLMAP model: the first of DIR/sparse, DIR/sparse/0
@@ -36,10 +39,14 @@ struct ScenePhoto {
     std::filesystem::path path;   // images_dir / image name
     bool found = false;           // the file exists and its header is readable
     int width = 0, height = 0;    // from the header when found (equal to its camera's), else 0
+    // The photo's mask (COLMAP's convention: masks_dir / "<image name>.png",
+    // zero = ignore that pixel), or empty when there is none.
+    std::filesystem::path mask_path;
 };
 
 struct Scene {
     std::filesystem::path sparse_dir, images_dir;
+    std::filesystem::path masks_dir;  // empty when the scene has no masks
     ColmapModel model;
     std::vector<ScenePhoto> photos;  // one per model.images entry, same order
 
@@ -58,6 +65,10 @@ struct Scene {
 //    both sizes. A photo with width and height swapped is the same error (the
 //    message says so): EXIF orientation is not applied, the stored raster must
 //    match the camera as COLMAP calibrated it.
+//  - Masks: each photo's mask path is set when the file exists; a masks
+//    folder with none of the photos' masks is a warning (the names are
+//    probably wrong: COLMAP's convention is "<image name>.png", e.g.
+//    "IMG_1.jpg.png"). Mask contents are read with the photo (scene/mask.h).
 //  - An image name that is absolute (not relative to the images directory):
 //    Error naming the image.
 Scene loadScene(const SceneOptions& options);

@@ -5,7 +5,10 @@
 //   projected_area     its whole projection in pixels, visible or not (FaceRaster)
 //   visible_fraction   visible_pixels / projected_area (capped at 1)
 //   mean_cos           mean cosine between the face normal and the ray to the camera
-//   gmi                sum over visible pixels of the photo's luminance gradient
+//   gmi                sum over visible pixels inside a surface (their four
+//                      neighbours hold the same face or a surface at the same
+//                      depth, shaders/face_stats_shared.h sameSurface: the
+//                      contrast at silhouettes is not the face's texture) of the photo's luminance gradient
 //                      magnitude — the data term of Waechter, Moehrle, Goesele,
 //                      "Let There Be Color!", ECCV 2014. Luminance is Rec. 709 on
 //                      the 8-bit values / 255; the gradient is Sobel / 8 with

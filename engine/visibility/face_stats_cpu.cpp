@@ -213,7 +213,8 @@ std::vector<FaceViewStats> compactFaceStats(const FaceStatsSums& sums, const std
 
 std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView& view,
                                         const VisibilityBuffer& buffer, const std::vector<FaceRaster>& faces,
-                                        const Photo& photo, const Camera& camera, uint32_t photo_index) {
+                                        const Photo& photo, const Camera& camera, uint32_t photo_index,
+                                        int band_rows) {
     checkPhotoMatchesCamera(photo, camera);
     const IdealFrame& frame = view.frame;
     if (buffer.width != frame.width || buffer.height != frame.height ||
@@ -237,6 +238,7 @@ std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView
     const std::vector<vec3> vertices = cameraSpaceVertices(mesh, view);
     auto corner = [&](uint32_t f, uint32_t k) { return vertices[mesh.indices[3 * size_t{f} + k]]; };
 
+    const float tolerance = subpixelRelativeTolerance(frame);
     FaceStatsSums sums(face_count);
     for (int y = 0; y < frame.height; ++y) {
         const float py = static_cast<float>(y) + 0.5f;
@@ -253,7 +255,18 @@ std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView
             const vec2 ideal = shader::idealPixelToNormalized(cam, vec2(static_cast<float>(x) + 0.5f, py));
             const vec2 pos = shader::normalizedToPhotoPixel(cam, ideal);
             if (!shader::insidePhoto(pos, data.width, data.height)) continue;
-            add(sums, face, sampleAt(data, pos, normal, vec3(ideal, 1.0f)));
+            if (shader::maskedTexel(data.texels[shader::nearestTexel(pos, data.width)])) continue;
+            Sample sample = sampleAt(data, pos, normal, vec3(ideal, 1.0f));
+            // The GPU sees one band at a time: rows outside y's band count as
+            // the same surface (shader::sameSurface).
+            const int band_first = band_rows > 0 ? y - y % band_rows : 0;
+            const int band_last = band_rows > 0 ? std::min(band_first + band_rows, frame.height) - 1 : frame.height - 1;
+            const bool inside = (x == 0 || shader::sameSurface(key, buffer.key(x - 1, y), tolerance)) &&
+                                (x + 1 == frame.width || shader::sameSurface(key, buffer.key(x + 1, y), tolerance)) &&
+                                (y == band_first || shader::sameSurface(key, buffer.key(x, y - 1), tolerance)) &&
+                                (y == band_last || shader::sameSurface(key, buffer.key(x, y + 1), tolerance));
+            if (!inside) sample.gmi = 0.0f;
+            add(sums, face, sample);
             ++sums.visible[face];
         }
     }
@@ -261,7 +274,6 @@ std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView
     // Sub-pixel faces: the rule of face_stats.h, as face_stats_subpixel.comp.
     const shader::vec4 proj{static_cast<float>(frame.fx), static_cast<float>(frame.fy), static_cast<float>(frame.cx),
                             static_cast<float>(frame.cy)};
-    const float tolerance = subpixelRelativeTolerance(frame);
     for (uint32_t f = 0; f < face_count; ++f) {
         if (sums.visible[f] != 0 || !faces[f].in_front) continue;
         const vec3 a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
@@ -270,6 +282,7 @@ std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView
         const vec2 ideal = shader::cameraToNormalized(centre);
         const vec2 pos = shader::normalizedToPhotoPixel(cam, ideal);
         if (!shader::insidePhoto(pos, data.width, data.height)) continue;
+        if (shader::maskedTexel(data.texels[shader::nearestTexel(pos, data.width)])) continue;
         const vec2 pixel = shader::normalizedToIdealPixel(proj, ideal);
         const float px = shader::floor(pixel.x), py = shader::floor(pixel.y);
         if (!(px >= 0.0f && px < static_cast<float>(frame.width) && py >= 0.0f &&

@@ -70,8 +70,12 @@ std::vector<FaceViewStats> compactFaceStats(const FaceStatsSums& sums, const std
 // `faces` the FaceRaster of every face; camera-space vertices come from
 // `mesh` and `view` with the rasterizer's toCameraSpace. Throws vktex::Error on
 // mismatched sizes (buffer vs frame, faces vs mesh, photo vs camera).
+// `band_rows` > 0: the GPU's band height (bands start at multiples of it), so
+// the GMI's surface test (shader::sameSurface) sees the same neighbours as the
+// GPU does band by band; 0: one band.
 std::vector<FaceViewStats> faceStatsCpu(const RasterMesh& mesh, const RasterView& view,
                                         const VisibilityBuffer& buffer, const std::vector<FaceRaster>& faces,
-                                        const Photo& photo, const Camera& camera, uint32_t photo_index);
+                                        const Photo& photo, const Camera& camera, uint32_t photo_index,
+                                        int band_rows = 0);
 
 }  // namespace vktex

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "scene/photo.h"
+#include "scene/photo_stream.h"
 #include "visibility/cpu_raster.h"
 #include "visibility/face_stats_cpu.h"
 #include "visibility/gpu_raster.h"
@@ -25,16 +26,28 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::vector<size_t> selectPhotos(const Scene& scene, const std::vector<std::string>& names) {
-    std::vector<size_t> chosen;
-    if (names.empty()) {
-        for (size_t i = 0; i < scene.photos.size(); ++i)
-            if (scene.photos[i].found) chosen.push_back(i);
-        return chosen;
+}  // namespace
+
+std::vector<size_t> selectScenePhotos(const Scene& scene, const std::vector<std::string>& names,
+                                      const std::vector<std::string>& exclude) {
+    std::set<std::string> excluded(exclude.begin(), exclude.end());
+    for (const std::string& name : excluded) {
+        bool known = false;
+        for (const ColmapImage& image : scene.model.images) known = known || image.name == name;
+        if (!known) throw Error(cat("photo ", name, " (to exclude) is not in the scene's model"));
     }
+    std::vector<size_t> chosen;
     std::set<std::string> wanted(names.begin(), names.end());
     for (size_t i = 0; i < scene.photos.size(); ++i) {
         const std::string& name = scene.model.images[scene.photos[i].image_index].name;
+        if (excluded.count(name)) {
+            wanted.erase(name);
+            continue;
+        }
+        if (names.empty()) {
+            if (scene.photos[i].found) chosen.push_back(i);
+            continue;
+        }
         if (!wanted.erase(name)) continue;
         if (!scene.photos[i].found) throw Error(cat("photo ", name, " was asked for but is missing or unreadable"));
         chosen.push_back(i);
@@ -43,15 +56,13 @@ std::vector<size_t> selectPhotos(const Scene& scene, const std::vector<std::stri
     return chosen;
 }
 
-}  // namespace
-
 VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Scene& scene,
                                 const VisibilityOptions& options, Progress& progress,
                                 const std::function<void(const PhotoVisibility&)>& on_photo) {
     const auto t_start = Clock::now();
     const bool gpu = options.backend == VisibilityBackend::Gpu;
     if (gpu && !context) throw Error("GPU visibility needs a Vulkan context");
-    const std::vector<size_t> photos = selectPhotos(scene, options.photos);
+    const std::vector<size_t> photos = selectScenePhotos(scene, options.photos, options.exclude_photos);
     const RasterMesh raster_mesh = makeRasterMesh(mesh);
 
     std::unique_ptr<GpuRasterizer> rasterizer;
@@ -65,6 +76,10 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         timer = std::make_unique<vk::GpuTimer>(*context, kTimerScopesPerPhoto);
     }
 
+    std::vector<PhotoToDecode> to_decode;
+    for (size_t index : photos) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+    PhotoStream stream(std::move(to_decode), options.prefetch_photos);
+
     VisibilityRun run;
     for (size_t n = 0; n < photos.size(); ++n) {
         const ScenePhoto& scene_photo = scene.photos[photos[n]];
@@ -74,9 +89,11 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
 
         PhotoVisibility result;
         result.photo = photos[n];
+        DecodedPhoto decoded = stream.next();
+        const Photo& photo = decoded.photo;
+        result.decode_ms = decoded.decode_ms;
+        result.masked_pixels = decoded.masked_pixels;
         auto t0 = Clock::now();
-        const Photo photo = loadPhoto(scene_photo.path);
-        result.decode_ms = msSince(t0);
 
         const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, options.raster);
         result.frame = view.frame;
@@ -120,6 +137,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         ++run.photos_processed;
         if (on_photo) on_photo(result);
     }
+    run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
     progress.finish("visibility");
     std::stable_sort(run.stats.begin(), run.stats.end(), [](const FaceViewStats& a, const FaceViewStats& b) {

@@ -28,6 +28,12 @@ struct VisibilityOptions {
     RasterOptions raster;
     // Photo names to process (empty: all found photos). Unknown names are an Error.
     std::vector<std::string> photos;
+    // Photo names to leave out (e.g. to judge texturing against them later).
+    // Unknown names are an Error.
+    std::vector<std::string> exclude_photos;
+    // Decode the next photo on a worker thread while the device works on the
+    // current one (scene/photo_stream.h). Same results either way.
+    bool prefetch_photos = true;
     // Keep each photo's whole buffer on the host for the callback (visibility images).
     bool keep_buffers = false;
 };
@@ -39,7 +45,8 @@ struct PhotoVisibility {
     VisibilityBuffer buffer;          // empty unless keep_buffers
     std::vector<FaceRaster> faces;    // per face
     std::vector<FaceViewStats> stats; // faces seen, in face order
-    double decode_ms = 0, raster_ms = 0, stats_ms = 0;  // wall times
+    double decode_ms = 0, raster_ms = 0, stats_ms = 0;  // wall times (decode: on the worker, overlapped)
+    size_t masked_pixels = 0;                            // photo pixels its mask excluded
     std::vector<std::pair<std::string, double>> gpu_ms;  // GPU timestamp scopes (GPU backend)
 };
 
@@ -47,7 +54,14 @@ struct VisibilityRun {
     std::vector<FaceViewStats> stats;  // every photo, sorted by (face, photo)
     size_t photos_processed = 0;
     double decode_ms = 0, raster_ms = 0, stats_ms = 0, total_ms = 0;
+    double decode_wait_ms = 0;  // time spent waiting for a decode (the part not overlapped)
 };
+
+// The scene photos (indices into Scene::photos) a run processes: the named
+// ones (or all found), minus the excluded. Throws vktex::Error for an unknown
+// or missing photo.
+std::vector<size_t> selectScenePhotos(const Scene& scene, const std::vector<std::string>& names,
+                                      const std::vector<std::string>& exclude);
 
 // `context` may be null for the CPU backend. Throws vktex::Error on bad input.
 VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Scene& scene,

@@ -1,0 +1,53 @@
+#include "scene/photo_stream.h"
+
+#include <chrono>
+#include <utility>
+
+#include "core/error.h"
+#include "scene/mask.h"
+
+namespace vktex {
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+}  // namespace
+
+DecodedPhoto decodePhoto(const PhotoToDecode& photo) {
+    const auto t0 = Clock::now();
+    DecodedPhoto out;
+    out.photo = loadPhoto(photo.path);
+    if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
+    out.decode_ms = msSince(t0);
+    return out;
+}
+
+PhotoStream::PhotoStream(std::vector<PhotoToDecode> photos, bool prefetch)
+    : m_photos(std::move(photos)), m_prefetch(prefetch) {
+    if (m_prefetch && !m_photos.empty()) m_pending = start(0);
+}
+
+PhotoStream::~PhotoStream() {
+    // A decode still running must finish before its inputs go away; its
+    // result (or error) is dropped.
+    if (m_pending.valid()) m_pending.wait();
+}
+
+std::future<DecodedPhoto> PhotoStream::start(size_t index) {
+    return std::async(std::launch::async, [this, index] { return decodePhoto(m_photos[index]); });
+}
+
+DecodedPhoto PhotoStream::next() {
+    if (m_next >= m_photos.size()) throw Error("PhotoStream::next called past the last photo");
+    const size_t index = m_next++;
+    if (!m_prefetch) return decodePhoto(m_photos[index]);
+    const auto t0 = Clock::now();
+    std::future<DecodedPhoto> current = std::move(m_pending);
+    // Hold at most two decoded photos: the next decode starts only once this
+    // one is in hand.
+    DecodedPhoto photo = current.get();
+    m_wait_ms += msSince(t0);
+    if (m_next < m_photos.size()) m_pending = start(m_next);
+    return photo;
+}
+
+}  // namespace vktex
