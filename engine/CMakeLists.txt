@@ -2,11 +2,23 @@
 # stages before it, so the data flow (scene I/O -> visibility -> ... -> output)
 # is enforced by the linker and not just by convention.
 function(vktex_engine_module name)
-  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "STRICT_FP" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT sources)
+    # A stage that is only headers so far.
+    add_library(vktex_${name} INTERFACE)
+    target_include_directories(vktex_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(vktex_${name} INTERFACE ${ARG_PUBLIC_DEPS})
+    return()
+  endif()
   add_library(vktex_${name} STATIC ${sources})
   target_include_directories(vktex_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(vktex_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE vktex_warnings ${ARG_PRIVATE_DEPS})
+  if(ARG_STRICT_FP)
+    # Code that must round exactly like the shaders: no fused multiply-add
+    # contraction (GLSL side: `precise`).
+    target_compile_options(vktex_${name} PRIVATE -ffp-contract=off)
+  endif()
 endfunction()
 
 vktex_engine_module(core PUBLIC_DEPS glm::glm)
@@ -15,13 +27,25 @@ vktex_engine_module(vk PUBLIC_DEPS vktex_core Vulkan::Vulkan PRIVATE_DEPS vktex_
 vktex_engine_module(scene PUBLIC_DEPS vktex_core
   PRIVATE_DEPS OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF Eigen3::Eigen)
 
-vktex_engine_module(visibility PUBLIC_DEPS vktex_scene vktex_vk PRIVATE_DEPS vktex_shader_headers)
-# The CPU reference rasterizer must round exactly like the shaders: no fused
-# multiply-add contraction (GLSL side: `precise`).
-target_compile_options(vktex_visibility PRIVATE -ffp-contract=off)
+# The CPU reference rasterizer must round exactly like the shaders.
+vktex_engine_module(visibility STRICT_FP PUBLIC_DEPS vktex_scene vktex_vk PRIVATE_DEPS vktex_shader_headers)
 
-vktex_engine_module(output PUBLIC_DEPS vktex_visibility vktex_scene)
+# View selection: per face, which photo textures it (from the visibility statistics).
+vktex_engine_module(selection PUBLIC_DEPS vktex_visibility)
+# Charts and atlas: faces grouped into charts, charts packed into atlas pages.
+vktex_engine_module(atlas PUBLIC_DEPS vktex_selection vktex_scene)
+# Texel sampling (GPU) and the atlas post-processing (hole fill, gutters).
+vktex_engine_module(texturing STRICT_FP PUBLIC_DEPS vktex_atlas vktex_visibility vktex_vk
+  PRIVATE_DEPS vktex_shader_headers)
+# Files out: visibility images, textured models (glTF, OBJ), reports.
+vktex_engine_module(output PUBLIC_DEPS vktex_visibility vktex_scene
+  PRIVATE_DEPS OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)
+# The whole texturing job, stage after stage.
+vktex_engine_module(pipeline PUBLIC_DEPS vktex_texturing vktex_output vktex_selection vktex_atlas)
+# Rendering a textured model from a photo's camera (virtual rephotography).
+vktex_engine_module(render PUBLIC_DEPS vktex_visibility vktex_scene)
 
 # Everything, for the CLI.
 add_library(vktex_engine INTERFACE)
-target_link_libraries(vktex_engine INTERFACE vktex_core vktex_vk vktex_scene vktex_visibility vktex_output)
+target_link_libraries(vktex_engine INTERFACE vktex_core vktex_vk vktex_scene vktex_visibility
+  vktex_selection vktex_atlas vktex_texturing vktex_output vktex_pipeline vktex_render)

@@ -1,0 +1,35 @@
+// Which faces touch which, for chart growing and for diffusing colours over
+// faces no photo sees. Two faces are adjacent when they share an edge: two
+// corners at the same positions (compared exactly, so duplicate vertices at one
+// position weld; this is how photogrammetric and CAD exports split vertices).
+// Nothing assumes a manifold: an edge shared by three or more faces makes them
+// all pairwise adjacent; faces meeting at a point only are not adjacent; a face
+// is never its own neighbour; each neighbour is listed once.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "scene/mesh.h"
+
+namespace vktex {
+
+struct FaceAdjacency {
+    // CSR: the neighbours of face f are neighbours[offsets[f] .. offsets[f + 1]),
+    // sorted ascending.
+    std::vector<uint32_t> offsets;  // face count + 1
+    std::vector<uint32_t> neighbours;
+    std::span<const uint32_t> of(size_t face) const {
+        return {neighbours.data() + offsets[face], neighbours.data() + offsets[face + 1]};
+    }
+    // Diagnostics for the report.
+    size_t non_manifold_edges = 0;  // edges (welded) shared by more than two faces
+    size_t open_edges = 0;          // edges of only one face
+};
+
+// Throws vktex::Error naming the face or vertex if a corner index is out of
+// range or a position is not finite (never for a mesh from loadMesh).
+FaceAdjacency buildFaceAdjacency(const Mesh& mesh);
+
+}  // namespace vktex
