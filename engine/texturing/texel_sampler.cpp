@@ -1,0 +1,306 @@
+#include "texturing/texel_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <span>
+
+#include "core/error.h"
+#include "spv/texel_sample_spv.h"
+#include "texel_sample_shared.h"
+#include "visibility/face_stats_cpu.h"
+#include "vk/barriers.h"
+#include "vk/buffer.h"
+#include "vk/descriptor_set.h"
+#include "vk/pipeline.h"
+#include "vk/transfer.h"
+
+namespace vktex {
+namespace {
+
+using shader::TexelFaceGpu;
+using shader::TexelPhotoParams;
+using shader::TexelSamplePush;
+
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr uint32_t kTile = shader::kTexelTileSide;
+static_assert(kMaxTexelCandidates == shader::kMaxCandidateRank + 1);
+
+uint32_t tilesAcross(int extent) { return (static_cast<uint32_t>(extent) + kTile - 1) / kTile; }
+
+// The affine map page texel position -> 3D point of one face (see
+// TexelFaceGpu), solved in double. A face whose page triangle is degenerate
+// (it owns at most its centroid texel) maps every texel to its centroid.
+TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
+    const glm::dvec2 e1 = t.corners[1] - t.corners[0];
+    const glm::dvec2 e2 = t.corners[2] - t.corners[0];
+    const double det = e1.x * e2.y - e1.y * e2.x;
+    const double scale = std::max({std::abs(e1.x), std::abs(e1.y), std::abs(e2.x), std::abs(e2.y), 1e-300});
+    TexelFaceGpu out{};
+    if (!(std::abs(det) > 1e-12 * scale * scale)) {
+        const glm::dvec3 c = (p[0] + p[1] + p[2]) / 3.0;
+        out.p0 = glm::vec4(glm::vec3(c), 0.0f);
+        return out;
+    }
+    const glm::dvec3 db = p[1] - p[0], dc = p[2] - p[0];
+    const glm::dvec3 pu = (db * e2.y - dc * e1.y) / det;
+    const glm::dvec3 pv = (dc * e1.x - db * e2.x) / det;
+    const glm::dvec3 p0 = p[0] - pu * t.corners[0].x - pv * t.corners[0].y;
+    out.p0 = glm::vec4(glm::vec3(p0), 0.0f);
+    out.pu = glm::vec4(glm::vec3(pu), 0.0f);
+    out.pv = glm::vec4(glm::vec3(pv), 0.0f);
+    return out;
+}
+
+}  // namespace
+
+struct GpuTexelSampler::Impl {
+    vk::Context& ctx;
+    uint32_t face_count = 0;
+    TexelCandidates candidates;
+    vk::ComputePipeline pipeline;
+    struct Page {
+        int width = 0, height = 0;
+        vk::Buffer owner, texels, tiles;
+        vk::DescriptorSet set;
+        // Per photo index, the tiles to sample.
+        std::vector<std::vector<uint32_t>> tiles_of_photo;
+    };
+    std::vector<Page> pages;
+    vk::Buffer faces, ranks, photo, params;
+    uint32_t photo_count = 0;
+    bool host_memory = false;  // a CPU device: host-visible memory is what the shaders read anyway
+    // Between beginPhoto and the next beginPhoto.
+    bool photo_open = false;
+    uint32_t current_photo = 0;
+    int frame_height = 0;
+
+    Impl(vk::Context& context, const TexelCandidates& c)
+        : ctx(context),
+          candidates(c),
+          pipeline(context, "texel_sample", texel_sample_spv, shader::kTexelBindingCount, sizeof(TexelSamplePush)),
+          host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
+};
+
+GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster, const Mesh& mesh,
+                                 const RasterMesh& raster_mesh, const TexelCandidates& candidates)
+    : m_impl(std::make_unique<Impl>(context, candidates)) {
+    Impl& s = *m_impl;
+    s.face_count = static_cast<uint32_t>(mesh.faces.size());
+    if (raster.faces.size() != mesh.faces.size())
+        throw Error(cat("texel sampler: the atlas raster has ", raster.faces.size(), " faces, the mesh ",
+                        mesh.faces.size()));
+    if (candidates.offsets.size() != mesh.faces.size() + 1 || candidates.offsets.back() != candidates.photos.size())
+        throw Error(cat("texel sampler: expected candidate offsets for ", mesh.faces.size(), " faces"));
+    for (size_t f = 0; f < mesh.faces.size(); ++f)
+        if (candidates.offsets[f + 1] - candidates.offsets[f] > shader::kMaxCandidateRank + 1)
+            throw Error(cat("texel sampler: face ", f, " has more than ", shader::kMaxCandidateRank + 1,
+                            " candidate photos"));
+    for (uint32_t p : candidates.photos) s.photo_count = std::max(s.photo_count, p + 1);
+
+    // Per-face maps, relative to the raster origin (the frame RasterView's
+    // translation is expressed in).
+    std::vector<TexelFaceGpu> maps(std::max<size_t>(mesh.faces.size(), 1));
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+        if (raster.faces[f].page == FaceTexels::kNoPage) continue;
+        const glm::dvec3 p[3] = {mesh.positions[mesh.faces[f][0]] - raster_mesh.origin,
+                                 mesh.positions[mesh.faces[f][1]] - raster_mesh.origin,
+                                 mesh.positions[mesh.faces[f][2]] - raster_mesh.origin};
+        maps[f] = faceMap(raster.faces[f], p);
+    }
+    const VkDeviceSize map_bytes = maps.size() * sizeof(TexelFaceGpu);
+    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::DeviceLocal,
+                         "texel face maps");
+    vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
+    s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kStorage,
+                         vk::MemoryKind::HostVisible, "texel ranks");
+    s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), kStorage, vk::MemoryKind::HostVisible, "texel params");
+
+    const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
+    std::vector<uint32_t> photos_here;
+    for (size_t k = 0; k < raster.pages.size(); ++k) {
+        const AtlasPageMap& map = raster.pages[k];
+        Impl::Page page;
+        page.width = map.width;
+        page.height = map.height;
+        const VkDeviceSize bytes = VkDeviceSize(map.width) * VkDeviceSize(map.height) * sizeof(uint32_t);
+        if (bytes == 0 || map.owner.size() != static_cast<size_t>(map.width) * map.height)
+            throw Error(cat("texel sampler: atlas page ", k, " is empty or its owner map has the wrong size"));
+        if (bytes > range)
+            throw Error(cat("texel sampler: atlas page ", k, " (", map.width, "x", map.height, ") needs ", bytes,
+                            " bytes, more than this device's maxStorageBufferRange of ", range, " bytes"));
+        // On a CPU device the pages live in mapped host memory: no staging
+        // copies of tens of megabytes each way, and half the peak memory.
+        const vk::MemoryKind kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
+        const VkBufferUsageFlags usage =
+            kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+        page.owner = vk::Buffer(s.ctx, bytes, usage, kind, "atlas owner map");
+        page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
+        if (s.host_memory) {
+            std::memcpy(page.owner.mapped(), map.owner.data(), bytes);
+            page.owner.flush();
+            std::memset(page.texels.mapped(), 0, bytes);
+            page.texels.flush();
+        } else {
+            vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
+            vk::fill(s.ctx, page.texels, 0);
+        }
+
+        // Which photos each tile needs: the union of its owners' candidates.
+        page.tiles_of_photo.resize(s.photo_count);
+        const uint32_t tiles_x = tilesAcross(map.width), tiles_y = tilesAcross(map.height);
+        size_t max_tiles = 1;
+        for (uint32_t ty = 0; ty < tiles_y; ++ty) {
+            for (uint32_t tx = 0; tx < tiles_x; ++tx) {
+                photos_here.clear();
+                uint32_t last_owner = AtlasPageMap::kFree;
+                const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(map.height));
+                const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(map.width));
+                for (uint32_t y = ty * kTile; y < y1; ++y) {
+                    const uint32_t* row = map.owner.data() + static_cast<size_t>(y) * map.width;
+                    for (uint32_t x = tx * kTile; x < x1; ++x) {
+                        const uint32_t own = row[x];
+                        if (own == AtlasPageMap::kFree || own == last_owner) continue;
+                        last_owner = own;
+                        const uint32_t f = own - 1;
+                        for (uint32_t i = candidates.offsets[f]; i < candidates.offsets[f + 1]; ++i)
+                            photos_here.push_back(candidates.photos[i]);
+                    }
+                }
+                std::sort(photos_here.begin(), photos_here.end());
+                photos_here.erase(std::unique(photos_here.begin(), photos_here.end()), photos_here.end());
+                for (uint32_t p : photos_here) page.tiles_of_photo[p].push_back(ty * tiles_x + tx);
+            }
+        }
+        for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
+        page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage, vk::MemoryKind::HostVisible,
+                                "atlas tile list");
+        page.set = vk::DescriptorSet(s.ctx, s.pipeline);
+        page.set.bindBuffer(shader::kTexelBindingOwner, page.owner);
+        page.set.bindBuffer(shader::kTexelBindingTexels, page.texels);
+        page.set.bindBuffer(shader::kTexelBindingFaces, s.faces);
+        page.set.bindBuffer(shader::kTexelBindingRanks, s.ranks);
+        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
+        page.set.bindBuffer(shader::kTexelBindingParams, s.params);
+        s.pages.push_back(std::move(page));
+    }
+}
+
+GpuTexelSampler::~GpuTexelSampler() = default;
+
+bool GpuTexelSampler::needsPhoto(uint32_t photo) const { return tilesOfPhoto(photo) > 0; }
+
+uint64_t GpuTexelSampler::tilesOfPhoto(uint32_t photo) const {
+    uint64_t n = 0;
+    for (const Impl::Page& page : m_impl->pages)
+        if (photo < page.tiles_of_photo.size()) n += page.tiles_of_photo[photo].size();
+    return n;
+}
+
+void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const Camera& camera,
+                                 const RasterView& view) {
+    Impl& s = *m_impl;
+    s.photo_open = false;
+    camera.validate();
+    checkPhotoMatchesCamera(image, camera);
+    const VkDeviceSize bytes = VkDeviceSize(image.width) * VkDeviceSize(image.height) * sizeof(uint32_t);
+    const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
+    if (bytes > range)
+        throw Error(cat("texel sampling: a ", image.width, "x", image.height, " photo needs ", bytes,
+                        " bytes in one storage buffer, more than this device's maxStorageBufferRange of ", range,
+                        " bytes; downscale the photos"));
+    if (!s.photo.valid() || s.photo.size() < bytes) {
+        s.photo = vk::Buffer(s.ctx, bytes, kStorage, vk::MemoryKind::HostVisible, "texel photo");
+        for (Impl::Page& page : s.pages) page.set.bindBuffer(shader::kTexelBindingPhoto, s.photo);
+    }
+    // No earlier dispatch is pending: every call here ends with submitAndWait.
+    packPhotoRgba8(image, std::span<uint32_t>(reinterpret_cast<uint32_t*>(s.photo.mapped()),
+                                              static_cast<size_t>(bytes / sizeof(uint32_t))));
+    s.photo.flush(0, bytes);
+
+    auto* ranks = reinterpret_cast<uint32_t*>(s.ranks.mapped());
+    for (uint32_t f = 0; f < s.face_count; ++f) {
+        ranks[f] = shader::kNotCandidate;
+        for (uint32_t i = s.candidates.offsets[f]; i < s.candidates.offsets[f + 1]; ++i)
+            if (s.candidates.photos[i] == photo_index) {
+                ranks[f] = i - s.candidates.offsets[f];
+                break;
+            }
+    }
+    s.ranks.flush();
+
+    const IdealFrame& f = view.frame;
+    TexelPhotoParams params{};
+    params.camera = cameraModelGpu(camera, f);
+    params.rotation0 = view.rotation_rows[0];
+    params.rotation1 = view.rotation_rows[1];
+    params.rotation2 = view.rotation_rows[2];
+    params.translation = view.translation;
+    params.ideal_projection = {static_cast<float>(f.fx), static_cast<float>(f.fy), static_cast<float>(f.cx),
+                               static_cast<float>(f.cy)};
+    params.photo_width = static_cast<uint32_t>(image.width);
+    params.photo_height = static_cast<uint32_t>(image.height);
+    params.frame_width = static_cast<uint32_t>(f.width);
+    params.frame_height = static_cast<uint32_t>(f.height);
+    params.depth_tolerance = static_cast<float>(static_cast<double>(shader::kTexelDepthTolerance) / (0.5 * (f.fx + f.fy)));
+    params.near_plane = view.near_plane;
+    std::memcpy(s.params.mapped(), &params, sizeof(params));
+    s.params.flush();
+    s.current_photo = photo_index;
+    s.frame_height = f.height;
+    s.photo_open = true;
+}
+
+void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer) {
+    Impl& s = *m_impl;
+    if (!s.photo_open) throw Error("texel sampling: sampleBand called without beginPhoto");
+    if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
+        throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
+                        " outside the ideal frame of ", s.frame_height, " rows"));
+    for (Impl::Page& page : s.pages) {
+        if (s.current_photo >= page.tiles_of_photo.size()) continue;
+        const std::vector<uint32_t>& tiles = page.tiles_of_photo[s.current_photo];
+        if (tiles.empty()) continue;
+        std::memcpy(page.tiles.mapped(), tiles.data(), tiles.size() * sizeof(uint32_t));
+        page.tiles.flush();
+        page.set.bindBuffer(shader::kTexelBindingKeys, keys);
+        TexelSamplePush push{};
+        push.page_width = static_cast<uint32_t>(page.width);
+        push.page_height = static_cast<uint32_t>(page.height);
+        push.tiles_x = tilesAcross(page.width);
+        push.tile_count = static_cast<uint32_t>(tiles.size());
+        push.band_y0 = static_cast<uint32_t>(band.y0);
+        push.band_rows = static_cast<uint32_t>(band.height);
+        const uint32_t groups_x = std::min<uint32_t>(push.tile_count, 65535u);
+        const uint32_t groups_y = (push.tile_count + groups_x - 1) / groups_x;
+        s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+            // Orders the rasterizer's passes, uploads and fills of earlier
+            // submissions against this dispatch.
+            constexpr VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+            constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                                             VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+            vk::memoryBarrier(cmd, stages, access, stages, access);
+            if (timer) timer->begin(cmd, "texel sample");
+            s.pipeline.bind(cmd, page.set);
+            s.pipeline.push(cmd, &push, sizeof(push));
+            s.pipeline.dispatch(cmd, groups_x, groups_y);
+            if (timer) timer->end(cmd, "texel sample");
+        });
+    }
+}
+
+std::vector<uint32_t> GpuTexelSampler::downloadPage(size_t page) const {
+    const Impl& s = *m_impl;
+    if (page >= s.pages.size()) throw Error(cat("texel sampler: no atlas page ", page));
+    const Impl::Page& p = s.pages[page];
+    const size_t texels = static_cast<size_t>(p.width) * p.height;
+    if (!s.host_memory) return vk::downloadVector<uint32_t>(s.ctx, p.texels, texels);
+    // Every dispatch ended with a fence wait; make the device's writes
+    // visible to the host and copy.
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+    p.texels.invalidate();
+    const auto* src = reinterpret_cast<const uint32_t*>(p.texels.mapped());
+    return std::vector<uint32_t>(src, src + texels);
+}
+
+}  // namespace vktex

@@ -1,0 +1,68 @@
+// Texel sampling on the GPU: every owned atlas texel gets its colour from the
+// best photo that really sees its 3D point (shaders/texel_sample_shared.h has
+// the exact rules). Photos are streamed: for each photo the caller rasterizes
+// its visibility buffer band by band (GpuRasterizer) and hands each band here;
+// the atlas pages stay on the device until download.
+//
+// Work per photo is limited to the 8 x 8 texel tiles holding a texel of a face
+// that has the photo among its candidates, found once from the owner maps.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "atlas/atlas_raster.h"
+#include "scene/camera.h"
+#include "scene/mesh.h"
+#include "scene/photo.h"
+#include "visibility/gpu_raster.h"
+#include "visibility/raster_input.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace vktex {
+
+// Candidates one face may have (ranks 0 .. 62 fit the alpha codes).
+inline constexpr uint32_t kMaxTexelCandidates = 63;
+
+// Per face, the photos that may texture it, best first (the chart photo
+// first): photos[offsets[f] .. offsets[f + 1]), at most kMaxTexelCandidates.
+struct TexelCandidates {
+    std::vector<uint32_t> offsets;
+    std::vector<uint32_t> photos;
+};
+
+class GpuTexelSampler {
+public:
+    // Uploads the owner maps and the per-face texel -> 3D maps (computed here
+    // in double from `mesh` relative to raster_mesh.origin and the face
+    // corners of `raster`). The owner maps can be dropped by the caller after
+    // this. Throws vktex::Error if a page exceeds maxStorageBufferRange at 4
+    // bytes per texel, or sizes disagree.
+    GpuTexelSampler(vk::Context& context, const AtlasRaster& raster, const Mesh& mesh, const RasterMesh& raster_mesh,
+                    const TexelCandidates& candidates);
+    ~GpuTexelSampler();
+    GpuTexelSampler(const GpuTexelSampler&) = delete;
+    GpuTexelSampler& operator=(const GpuTexelSampler&) = delete;
+
+    // Whether any texel may take a sample from this photo (else skip it: no
+    // decode, no raster).
+    bool needsPhoto(uint32_t photo) const;
+    // Uploads the photo (8-bit RGBA; alpha 0 = masked) and its parameters.
+    void beginPhoto(uint32_t photo, const Photo& image, const Camera& camera, const RasterView& view);
+    // Samples the texels whose point projects into this band of the photo's
+    // visibility buffer (the rasterizer's current keys). Blocks until done.
+    void sampleBand(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer = nullptr);
+    // Packed RGBA8 texels with alpha codes (texturing/atlas_fill.h).
+    std::vector<uint32_t> downloadPage(size_t page) const;
+
+    // Texel-tile work of a photo (for reports and benchmarks).
+    uint64_t tilesOfPhoto(uint32_t photo) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace vktex

@@ -1,0 +1,110 @@
+// Samples one photo into the atlas texels whose faces have it as a candidate
+// (texel_sample_shared.h has the rules). One workgroup per listed tile.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+
+#include "texel_sample_shared.h"
+#include "face_stats_shared.h"
+
+layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
+
+layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[]; };
+layout(std430, binding = kTexelBindingTexels) buffer Texels { uint texels[]; };
+layout(std430, binding = kTexelBindingFaces) readonly buffer Faces { TexelFaceGpu faces[]; };
+layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
+layout(std430, binding = kTexelBindingTiles) readonly buffer Tiles { uint tiles[]; };
+layout(std430, binding = kTexelBindingKeys) readonly buffer Keys { uint64_t keys[]; };
+layout(std430, binding = kTexelBindingPhoto) readonly buffer Photo { uint photo[]; };
+layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
+
+layout(push_constant) uniform Push { TexelSamplePush pc; };
+
+const int kPixelOtherBand = -1;  // outside this band: decided by another dispatch
+const int kPixelFails = 0;
+const int kPixelPasses = 1;
+const int kPixelEmpty = 2;      // nothing rasterized at the pixel centre
+const int kStrictSide = 4;      // ideal pixels a strict sample checks per axis
+
+int pixelPasses(int x, int y, uint face, float z) {
+    if (x < 0 || y < 0 || x >= int(params.frame_width) || y >= int(params.frame_height)) return kPixelFails;
+    if (y < int(pc.band_y0) || y >= int(pc.band_y0 + pc.band_rows)) return kPixelOtherBand;
+    const uint64_t key = keys[uint(y - int(pc.band_y0)) * params.frame_width + uint(x)];
+    if (key == kEmptyKey) return kPixelEmpty;
+    if (keyFace(key) == face) return 1;
+    const float inv_z = keyInverseDepth(key);
+    // The nearest surface there is at depth 1 / inv_z: the point is seen
+    // unless it lies behind it by more than the tolerance.
+    precise float ratio = z * inv_z;
+    return ratio <= 1.0f + params.depth_tolerance ? kPixelPasses : kPixelFails;
+}
+
+void main() {
+    const uint tile_slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    if (tile_slot >= pc.tile_count) return;
+    const uint tile = tiles[tile_slot];
+    const uint tx = (tile % pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.x;
+    const uint ty = (tile / pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.y;
+    if (tx >= pc.page_width || ty >= pc.page_height) return;
+    const uint index = ty * pc.page_width + tx;
+    const uint own = owner[index];
+    if (own == 0u) return;
+    const uint face = own - 1u;
+    const uint rank = ranks[face];
+    if (rank == kNotCandidate) return;
+    const uint current = texels[index];
+    const uint current_code = current >> 24u;
+    if (texelCode(true, rank) <= current_code) return;  // cannot improve
+
+    const TexelFaceGpu f = faces[face];
+    precise vec3 world = f.p0.xyz + f.pu.xyz * (float(tx) + 0.5f) + f.pv.xyz * (float(ty) + 0.5f);
+    precise vec3 cam = vec3(dot(params.rotation0.xyz, world), dot(params.rotation1.xyz, world),
+                            dot(params.rotation2.xyz, world)) + params.translation.xyz;
+
+    uint code = 0u;  // 0: not seen here
+    vec3 colour = vec3(0.0f);
+    bool decided_elsewhere = false;
+    if (cam.z > params.near_plane) {
+        const vec2 normalized = cameraToNormalized(cam);
+        const vec2 ideal = normalizedToIdealPixel(params.ideal_projection, normalized);
+        const vec2 pos = normalizedToPhotoPixel(params.camera, normalized);
+        const int px = int(floor(ideal.x));
+        const int py = int(floor(ideal.y));
+        const bool finite = !isnan(ideal.x) && !isnan(ideal.y) && abs(ideal.x) < 1e9f && abs(ideal.y) < 1e9f;
+        if (finite && insidePhoto(pos, params.photo_width, params.photo_height) &&
+            !maskedTexel(photo[nearestTexel(pos, params.photo_width)])) {
+            const int own_pixel = pixelPasses(px, py, face, cam.z);
+            if (own_pixel == kPixelOtherBand) {
+                decided_elsewhere = true;
+            } else if (own_pixel != kPixelFails) {
+                // Seen: the pixel holds this surface, or nothing nearer (an
+                // empty pixel centre next to the face's own silhouette).
+                // The 2 x 2 ideal pixels whose centres surround the point (the
+                // bilinear footprint) and their neighbours: a photo pixel next
+                // to an occlusion edge mixes both surfaces (lens blur,
+                // anti-aliasing), so only a point a pixel away from any edge
+                // is a strict sample.
+                const int sx = int(floor(ideal.x - 0.5f)) - 1;
+                const int sy = int(floor(ideal.y - 0.5f)) - 1;
+                bool strict = true;
+                for (int dy = 0; dy < kStrictSide; ++dy)
+                    for (int dx = 0; dx < kStrictSide; ++dx)
+                        strict = strict && pixelPasses(sx + dx, sy + dy, face, cam.z) == kPixelPasses;
+                const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
+                const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
+                strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
+                const vec3 a = unpackRgb8(t00), b = unpackRgb8(t10), c = unpackRgb8(t01), d = unpackRgb8(t11);
+                colour = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
+                              bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
+                code = texelCode(strict, rank);
+            }
+        }
+    }
+    if (decided_elsewhere) return;
+    if (code > current_code) {
+        const uvec3 c8 = uvec3(clamp(floor(colour + 0.5f), vec3(0.0f), vec3(255.0f)));
+        texels[index] = c8.x | (c8.y << 8u) | (c8.z << 16u) | (code << 24u);
+    } else if (current_code == kTexelFree) {
+        texels[index] = kTexelUnsampled << 24u;
+    }
+}

@@ -1,0 +1,113 @@
+// Texel sampling (engine/texturing/texel_sampler.h): bindings, the per-photo
+// parameters, the per-face texel -> 3D map, and the alpha codes, shared by
+// texel_sample.comp and the host. Layout rules: see shared.h.
+//
+// Per texel of an atlas page, for one photo (one dispatch per page and band):
+//  1. owner face (the CPU's atlas raster decides ownership once); skip unless
+//     the photo is one of the face's candidates (rank < kNotCandidate) and the
+//     rank could still improve the texel;
+//  2. its 3D point: the face's affine map of page texel position -> 3D (exact
+//     for any triangle size: linear in 3D, not in the image), to camera space;
+//  3. visibility against the photo's visibility buffer (ideal frame) at the
+//     point's projection: a buffer pixel passes when it holds the face itself
+//     or a surface no nearer than the point by more than the tolerance.
+//     Strict: the 4 x 4 pixels around the projection (the bilinear footprint
+//     and its neighbours) all pass and the four photo taps are unmasked. Lenient: the pixel containing it passes (or is
+//     empty) and the photo texel there is unmasked;
+//  4. the photo sampled bilinearly at the point's position in the real photo
+//     (full camera model, distortion included), rounded to 8 bits.
+// The texel keeps the best sample over all photos by alpha code: strict
+// beats lenient, then lower rank wins. Each texel is written by one
+// invocation per dispatch and dispatches run one after another, so the result
+// does not depend on thread or photo order.
+#ifndef VKTEX_SHADERS_TEXEL_SAMPLE_SHARED_H
+#define VKTEX_SHADERS_TEXEL_SAMPLE_SHARED_H
+
+#include "shared.h"
+#include "camera_model.h"
+
+#ifdef __cplusplus
+namespace vktex::shader {
+#endif
+
+// A workgroup samples one tile of kTexelTileSide x kTexelTileSide texels (64
+// invocations: a multiple of every common subgroup size).
+VKTEX_CONST(uint, kTexelTileSide, 8);
+
+VKTEX_CONST(uint, kTexelBindingOwner, 0);   // uint owner[]: per page texel, face + 1 (0 = free)
+VKTEX_CONST(uint, kTexelBindingTexels, 1);  // uint texels[]: per page texel, RGB8 + alpha code (R low byte)
+VKTEX_CONST(uint, kTexelBindingFaces, 2);   // TexelFaceGpu[] per mesh face
+VKTEX_CONST(uint, kTexelBindingRanks, 3);   // uint ranks[] per mesh face: this photo's candidate rank
+VKTEX_CONST(uint, kTexelBindingTiles, 4);   // uint tiles[]: tile indices (ty * tiles_x + tx) of this page
+VKTEX_CONST(uint, kTexelBindingKeys, 5);    // uint64_t keys[]: the band, band_rows x frame_width
+VKTEX_CONST(uint, kTexelBindingPhoto, 6);   // uint photo[]: packed RGBA8, alpha 0 = masked
+VKTEX_CONST(uint, kTexelBindingParams, 7);  // TexelPhotoParams (one)
+VKTEX_CONST(uint, kTexelBindingCount, 8);
+
+// Ranks: 0 = the face's chart photo, 1.. the fallbacks in order.
+VKTEX_CONST(uint, kNotCandidate, 255u);
+VKTEX_CONST(uint, kMaxCandidateRank, 62u);
+// Alpha codes of a texel (engine/texturing/atlas_fill.h reads them too):
+VKTEX_CONST(uint, kTexelFree, 0u);        // no owner (never written)
+VKTEX_CONST(uint, kTexelUnsampled, 1u);   // owned, no photo saw it so far
+VKTEX_CONST(uint, kTexelStrictBase, 255u);   // strict sample of rank r: 255 - r
+VKTEX_CONST(uint, kTexelLenientBase, 192u);  // lenient sample of rank r: 192 - r (> strict codes of rank 62: 193)
+
+// Relative depth tolerance: kTexelDepthTolerance pixel footprints of the
+// ideal frame (a footprint at depth z is z / f), as for sub-pixel faces.
+VKTEX_CONST(float, kTexelDepthTolerance, 2.0f);
+
+// World point (relative to the raster origin) of page texel position (x, y):
+// p0 + pu * x + pv * y. w components are 0.
+struct TexelFaceGpu {
+    vec4 p0;
+    vec4 pu;
+    vec4 pv;
+};
+
+struct TexelPhotoParams {
+    CameraModelGpu camera;   // the real photo and the ideal frame (face_stats_cpu.h cameraModelGpu)
+    vec4 rotation0;          // world -> camera rotation rows (w = 0)
+    vec4 rotation1;
+    vec4 rotation2;
+    vec4 translation;        // camera-space position of the raster origin
+    vec4 ideal_projection;   // ideal frame (fx, fy, cx, cy)
+    uint photo_width;
+    uint photo_height;
+    uint frame_width;
+    uint frame_height;
+    float depth_tolerance;   // kTexelDepthTolerance / f
+    float near_plane;        // camera-space z below which a point is not seen
+    uint pad0;
+    uint pad1;
+};
+
+struct TexelSamplePush {
+    uint page_width;
+    uint page_height;
+    uint tiles_x;      // tiles per page row
+    uint tile_count;   // entries of tiles[]
+    uint band_y0;      // first ideal-frame row of the band in keys[]
+    uint band_rows;
+    uint pad0;
+    uint pad1;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(TexelFaceGpu) == 48);
+static_assert(sizeof(TexelPhotoParams) == 176 && offsetof(TexelPhotoParams, rotation0) == 64 &&
+              offsetof(TexelPhotoParams, ideal_projection) == 128 && offsetof(TexelPhotoParams, photo_width) == 144 &&
+              offsetof(TexelPhotoParams, depth_tolerance) == 160);
+static_assert(sizeof(TexelSamplePush) == 32);
+#endif
+
+// Alpha code of a sample of rank `rank`.
+VKTEX_FN uint texelCode(bool strict, uint rank) {
+    return strict ? kTexelStrictBase - rank : kTexelLenientBase - rank;
+}
+
+#ifdef __cplusplus
+}  // namespace vktex::shader
+#endif
+
+#endif
