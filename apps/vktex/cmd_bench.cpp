@@ -1,11 +1,13 @@
 // vktex bench: timings, never pass/fail. `vktex bench visibility` runs the
 // visibility stage on one or more scenes several times and prints medians per
 // photo: JPEG decode, rasterization, statistics, and throughput.
+// `vktex bench texture` (cmd_bench_texture.cpp) times the whole texturing job.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "bench_common.h"
 #include "cli.h"
 #include "commands.h"
 #include "core/error.h"
@@ -19,13 +21,6 @@
 namespace vktex::cli {
 namespace {
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 struct BenchRow {
     std::string scene, mesh;
     size_t faces = 0, photos = 0;
@@ -36,7 +31,7 @@ struct BenchRow {
 BenchRow benchOne(vk::Context& context, const std::filesystem::path& scene_dir, const std::filesystem::path& mesh_path,
                   int repeats) {
     const Mesh mesh = loadMesh(mesh_path);
-    const Scene scene = loadScene({scene_dir, std::nullopt});
+    const Scene scene = loadScene({scene_dir, std::nullopt, std::nullopt});
     BenchRow row{scene_dir.filename().string(), mesh_path.filename().string(), mesh.faces.size(), 0, 0, 0, 0, 0, 0};
     std::vector<double> decode, raster, stats, total;
     NoProgress quiet;
@@ -69,44 +64,18 @@ int runBenchVisibility(const ArgList& argv) {
                {"mesh", "FILE", "mesh for the preceding --scene"},
                {"repeat", "N", "runs per scene (default 3)"},
                {"out", "FILE", "also write the table here"}});
-    // --scene/--mesh may repeat: collect them by hand, pass the rest to Args.
-    std::vector<std::pair<std::string, std::string>> scenes;
-    ArgList rest;
-    for (size_t i = 0; i < argv.size(); ++i) {
-        if ((argv[i] == "--scene" || argv[i] == "--mesh") && i + 1 < argv.size()) {
-            if (argv[i] == "--scene")
-                scenes.emplace_back(argv[i + 1], "");
-            else if (scenes.empty() || !scenes.back().second.empty())
-                throw UsageError("vktex bench visibility: --mesh must follow its --scene");
-            else
-                scenes.back().second = argv[i + 1];
-            ++i;
-        } else {
-            rest.push_back(argv[i]);
-        }
-    }
-    args.parse(rest);
+    ScenePairs scenes = takeScenePairs(argv, "bench visibility");
+    args.parse(withoutScenePairs(argv));
     if (args.flag("help")) {
         std::fputs(args.help().c_str(), stdout);
         return kExitOk;
     }
     args.applyLogLevel();
-    for (const auto& s : scenes)
-        if (s.second.empty()) throw UsageError(cat("vktex bench visibility: --scene ", s.first, " has no --mesh"));
     const int repeats = static_cast<int>(args.number("repeat", 3));
     if (repeats < 1) throw UsageError("vktex bench visibility: --repeat must be at least 1");
-    if (scenes.empty()) {
-        const std::filesystem::path shared = std::filesystem::path(VKTEX_SOURCE_DIR) / ".." / "shared" / "scenes";
-        const std::pair<const char*, const char*> defaults[] = {{"sceaux", "scene_mesh.ply"},
-                                                                {"sceaux", "scene_mesh_refine.ply"},
-                                                                {"facade", "mesh.ply"},
-                                                                {"stone", "mesh.ply"}};
-        for (const auto& [scene, mesh] : defaults)
-            if (std::filesystem::exists(shared / scene / mesh))
-                scenes.emplace_back((shared / scene).lexically_normal().string(),
-                                    (shared / scene / mesh).lexically_normal().string());
-        if (scenes.empty()) throw Error(cat("no scenes given and none found in ", shared.string()));
-    }
+    if (scenes.empty())
+        scenes = defaultScenes({{"sceaux", "scene_mesh.ply"}, {"sceaux", "scene_mesh_refine.ply"}, {"facade", "mesh.ply"},
+                                {"stone", "mesh.ply"}});
 
     vk::Context context({args.flag("validate"), args.value("device").value_or("")});
     std::ostringstream table;
@@ -141,11 +110,12 @@ int runBenchVisibility(const ArgList& argv) {
 
 int runBench(const ArgList& argv) {
     if (argv.empty() || argv[0] == "--help") {
-        std::printf("usage: vktex bench visibility [options]   (vktex bench visibility --help)\n");
+        std::printf("usage: vktex bench visibility|texture [options]   (vktex bench visibility --help)\n");
         return argv.empty() ? kExitUsage : kExitOk;
     }
     if (argv[0] == "visibility") return runBenchVisibility(ArgList(argv.begin() + 1, argv.end()));
-    throw UsageError(cat("vktex bench: unknown benchmark '", argv[0], "' (available: visibility)"));
+    if (argv[0] == "texture") return runBenchTexture(ArgList(argv.begin() + 1, argv.end()));
+    throw UsageError(cat("vktex bench: unknown benchmark '", argv[0], "' (available: visibility, texture)"));
 }
 
 }  // namespace vktex::cli

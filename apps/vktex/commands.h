@@ -14,6 +14,9 @@ int runDevices(const ArgList& args);
 int runInfo(const ArgList& args);
 int runVisibility(const ArgList& args);
 int runBench(const ArgList& args);
+int runBenchTexture(const ArgList& args);  // vktex bench texture (called by runBench)
+int runTexture(const ArgList& args);
+int runRender(const ArgList& args);
 
 // One line naming the Vulkan device vktex would use (for --version), or why none.
 std::string describeDefaultDevice();

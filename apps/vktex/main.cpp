@@ -22,6 +22,8 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
+    {"texture", "texture a mesh from the photos: the main job (.glb or .obj out)", runTexture},
+    {"render", "render a textured model from a photo's camera; --compare: error against the photo", runRender},
     {"info", "summarise a scene (mesh, cameras, photos) without touching the GPU", runInfo},
     {"visibility", "per-photo visibility images, depth images and per-face statistics", runVisibility},
     {"bench", "benchmarks (vktex bench visibility): timings, never pass/fail", runBench},

@@ -1,0 +1,25 @@
+// What the benchmarks share: medians, the repeatable --scene/--mesh pairs, and
+// the default scenes beside the repository (../shared/scenes).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+
+namespace vktex::cli {
+
+double median(std::vector<double> values);
+
+using ScenePairs = std::vector<std::pair<std::string, std::string>>;  // (scene dir, mesh file)
+
+// The --scene DIR --mesh FILE pairs of argv, in order. UsageError when a
+// --mesh has no --scene before it or a --scene has no --mesh.
+ScenePairs takeScenePairs(const ArgList& argv, const std::string& command);
+// argv without those pairs (for Args::parse).
+ArgList withoutScenePairs(const ArgList& argv);
+// The given (scene, mesh) names under ../shared/scenes that exist; Error if none.
+ScenePairs defaultScenes(const std::vector<std::pair<const char*, const char*>>& names);
+
+}  // namespace vktex::cli

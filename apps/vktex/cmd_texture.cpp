@@ -1,0 +1,98 @@
+// vktex texture: the tool's main job. Textures a mesh from the scene's photos
+// and writes a .glb (or .obj + .mtl + .png) and, on request, a JSON report.
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "cli.h"
+#include "commands.h"
+#include "core/error.h"
+#include "pipeline/texture_job.h"
+#include "pipeline/texture_report.h"
+#include "progress_line.h"
+#include "vk/context.h"
+
+namespace vktex::cli {
+
+namespace {
+
+std::vector<std::string> splitList(const std::string& text) {
+    std::vector<std::string> out;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ','))
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+int intOption(const Args& args, const std::string& name, int fallback) {
+    const double v = args.number(name, fallback);
+    if (v != static_cast<double>(static_cast<int>(v))) throw UsageError(cat("--", name, " expects a whole number, got ", v));
+    return static_cast<int>(v);
+}
+
+}  // namespace
+
+int runTexture(const ArgList& argv) {
+    Args args("texture", "--scene DIR --mesh FILE --out OUT.glb|OUT.obj [--report report.json] [options]",
+              "Textures the mesh from the scene's photos: per-pixel visibility on the GPU, a photo per face\n"
+              "(view selection), charts packed into atlas pages, and every texel sampled through the full\n"
+              "camera model from the best photo that really sees its point (the next best where the first\n"
+              "is occluded). Faces no photo sees get a colour diffused from their neighbours and are counted.",
+              {{"scene", "DIR", "COLMAP scene: DIR/sparse/, DIR/sparse/0/ or DIR/ holds the model"},
+               {"mesh", "FILE", "mesh: .ply, .obj, .gltf or .glb"},
+               {"out", "FILE", "output model: .glb (glTF binary) or .obj (+ .mtl + page images)"},
+               {"report", "FILE", "write a JSON report of what was done"},
+               {"images", "DIR", "photo folder (default: DIR/images)"},
+               {"masks", "DIR", "mask folder, <photo name>.png, zero = ignore (default: DIR/masks if present)"},
+               {"max-atlas", "N", "largest atlas page side in texels (default 8192; capped by the device)"},
+               {"texel-scale", "S", "texels per source pixel of the chosen photo (default 1.0)"},
+               {"visibility", "METHOD", "visibility method: zbuffer (default; the only one so far)"},
+               {"data-term", "area|gmi", "view selection: visible area x cos (default) or gradient integral x cos^2"},
+               {"atlas-format", "png|jpg", "atlas page images (default png)"},
+               {"exclude-photo", "NAMES", "photos to leave out, comma-separated (for vktex render --compare)"},
+               {"cull-back-faces", "", "ignore faces seen from behind (default: keep, for inconsistent winding)"},
+               {"no-prefetch", "", "decode photos on the main thread (no overlap; for measuring)"}});
+    args.parse(argv);
+    if (args.flag("help")) {
+        std::fputs(args.help().c_str(), stdout);
+        return kExitOk;
+    }
+    args.applyLogLevel();
+    TextureJobOptions options;
+    options.scene.scene_dir = args.required("scene");
+    if (auto images = args.value("images")) options.scene.images_dir = *images;
+    if (auto masks = args.value("masks")) options.scene.masks_dir = *masks;
+    options.mesh = args.required("mesh");
+    options.output = args.required("out");
+    options.max_atlas = intOption(args, "max-atlas", options.max_atlas);
+    options.texel_scale = args.number("texel-scale", options.texel_scale);
+    const std::string method = args.value("visibility").value_or("zbuffer");
+    if (method != "zbuffer") throw UsageError(cat("--visibility expects 'zbuffer', got '", method, "'"));
+    options.data_term = parseDataTerm(args.value("data-term").value_or("area"));
+    const std::string format = args.value("atlas-format").value_or("png");
+    if (format == "png")
+        options.atlas_format = AtlasFormat::Png;
+    else if (format == "jpg" || format == "jpeg")
+        options.atlas_format = AtlasFormat::Jpeg;
+    else
+        throw UsageError(cat("--atlas-format expects 'png' or 'jpg', got '", format, "'"));
+    if (auto excluded = args.value("exclude-photo")) options.exclude_photos = splitList(*excluded);
+    options.cull_back_faces = args.flag("cull-back-faces");
+    options.prefetch_photos = !args.flag("no-prefetch");
+
+    vk::Context context(vk::ContextOptions{args.flag("validate"), args.value("device").value_or("")});
+    ProgressLine progress(!args.flag("quiet"));
+    const TextureJobReport report = runTextureJob(context, options, progress);
+    if (context.validationMessageCount() > 0)
+        throw Error(cat(context.validationMessageCount(), " Vulkan validation message(s) (see above)"));
+    if (auto path = args.value("report")) writeTextureReport(*path, report);
+    if (!args.flag("quiet")) {
+        std::fputs(textureReportSummary(report).c_str(), stderr);
+        for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    }
+    std::printf("%s\n", options.output.string().c_str());
+    return kExitOk;
+}
+
+}  // namespace vktex::cli

@@ -1,0 +1,277 @@
+#include "pipeline/texture_job.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "atlas/atlas_raster.h"
+#include "atlas/chart_packing.h"
+#include "atlas/charts.h"
+#include "atlas/mesh_adjacency.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "output/obj_writer.h"
+#include "pipeline/textured_model_build.h"
+#include "scene/mesh.h"
+#include "scene/photo_stream.h"
+#include "texturing/face_coverage.h"
+#include "texturing/texel_sampler.h"
+#include "visibility/gpu_raster.h"
+#include "visibility/visibility_pass.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace vktex {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+double peakMemoryMb() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+// Time of one stage, wall clock, appended to the report when it ends.
+class StageClock {
+public:
+    StageClock(TextureJobReport& report, std::string name) : m_report(report), m_name(std::move(name)) {}
+    void done(double gpu_ms = 0) {
+        m_report.stages.push_back({m_name, msSince(m_start), gpu_ms});
+        log::debug(cat("stage ", m_name, ": ", m_report.stages.back().wall_ms, " ms"));
+    }
+
+private:
+    TextureJobReport& m_report;
+    std::string m_name;
+    Clock::time_point m_start = Clock::now();
+};
+
+// Largest square page side the device can sample into (4 bytes per texel in
+// one storage buffer), rounded down to a multiple of kPageAlign.
+int devicePageSide(const vk::Context& context, int max_atlas) {
+    const double texels = static_cast<double>(context.limits().maxStorageBufferRange) / 4.0;
+    int side = static_cast<int>(std::floor(std::sqrt(texels)));
+    side -= side % kPageAlign;
+    return std::min(max_atlas, side);
+}
+
+void checkOptions(const TextureJobOptions& o) {
+    if (o.max_atlas < 64 || o.max_atlas > 65536)
+        throw Error(cat("--max-atlas expects a page side of 64 .. 65536 texels, got ", o.max_atlas));
+    if (!(o.texel_scale > 0.0) || !(o.texel_scale <= 16.0))
+        throw Error(cat("--texel-scale expects a value in (0, 16], got ", o.texel_scale));
+    const std::string ext = o.output.extension().string();
+    if (ext != ".glb" && ext != ".obj")
+        throw Error(cat("output ", o.output.string(), ": expected a .glb or .obj file name"));
+}
+
+// Per face: the chart photo first, then the other candidates in selection
+// order (at most kMaxCandidateRank + 1 in all).
+TexelCandidates texelCandidates(const ViewSelection& selection, const ChartSet& charts) {
+    TexelCandidates out;
+    const size_t faces = charts.chart_photo.size();
+    out.offsets.reserve(faces + 1);
+    out.offsets.push_back(0);
+    for (size_t f = 0; f < faces; ++f) {
+        const uint32_t first = charts.chart_photo[f];
+        if (first != ViewSelection::kNoPhoto) {
+            out.photos.push_back(first);
+            for (uint32_t p : selection.candidates(f)) {
+                if (out.photos.size() - out.offsets.back() >= kMaxTexelCandidates) break;
+                if (p != first) out.photos.push_back(p);
+            }
+        }
+        out.offsets.push_back(static_cast<uint32_t>(out.photos.size()));
+    }
+    return out;
+}
+
+}  // namespace
+
+TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& options, Progress& progress) {
+    const auto t_start = Clock::now();
+    checkOptions(options);
+    TextureJobReport report;
+    report.output = options.output;
+    report.device = context.info().name;
+    std::error_code ec;
+    const std::filesystem::path out_dir = options.output.parent_path();
+    if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
+        throw Error(cat("output folder ", out_dir.string(), " does not exist"));
+
+    // ---- Scene I/O.
+    StageClock load_clock(report, "load");
+    MeshLoadReport mesh_report;
+    const Mesh mesh = loadMesh(options.mesh, &mesh_report);
+    const Scene scene = loadScene(options.scene);
+    report.faces = mesh.faces.size();
+    report.vertices_in = mesh.positions.size();
+    report.mesh_degenerate_dropped = mesh_report.degenerate_dropped;
+    report.mesh_bad_index_dropped = mesh_report.bad_index_dropped;
+    report.photos_total = scene.photos.size();
+    report.photos_found = scene.photosFound();
+    report.photos_excluded = options.exclude_photos.size();
+    const std::vector<size_t> photo_list = selectScenePhotos(scene, {}, options.exclude_photos);
+    if (photo_list.empty()) throw Error("no photo to texture from (all missing or excluded)");
+    load_clock.done();
+
+    // ---- Pass 1: visibility and per-(face, photo) statistics.
+    StageClock vis_clock(report, "visibility");
+    VisibilityOptions vis_options;
+    vis_options.raster.cull_back_faces = options.cull_back_faces;
+    vis_options.exclude_photos = options.exclude_photos;
+    vis_options.prefetch_photos = options.prefetch_photos;
+    double vis_gpu_ms = 0;
+    const VisibilityRun vis = computeVisibility(&context, mesh, scene, vis_options, progress,
+                                                [&](const PhotoVisibility& v) {
+        for (const auto& scope : v.gpu_ms) vis_gpu_ms += scope.second;
+    });
+    vis_clock.done(vis_gpu_ms);
+
+    // ---- View selection.
+    StageClock select_clock(report, "view selection");
+    ViewSelectionOptions select_options;
+    select_options.term = options.data_term;
+    const ViewSelection selection = selectViews(vis.stats, mesh.faces.size(), scene.photos.size(), select_options);
+    select_clock.done();
+
+    // ---- Charts and atlas.
+    StageClock chart_clock(report, "charts");
+    const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
+    report.non_manifold_edges = adjacency.non_manifold_edges;
+    report.open_edges = adjacency.open_edges;
+    std::vector<ViewProjection> views(scene.photos.size());
+    for (size_t i = 0; i < scene.photos.size(); ++i) {
+        const ColmapImage& image = scene.model.images[scene.photos[i].image_index];
+        views[i].pose = image.pose;
+        if (scene.photos[i].found) views[i].frame = idealFrame(scene.model.cameraOf(image));
+    }
+    const ChartSet charts = buildCharts(mesh, adjacency, selection, views, ChartOptions{options.texel_scale});
+    report.charts = charts.charts.size();
+    report.overlap_splits = charts.overlap_splits;
+    report.recharted_faces = charts.recharted_faces;
+    report.faces_untextured = charts.unseen_faces;
+    chart_clock.done();
+
+    StageClock pack_clock(report, "atlas");
+    PackOptions pack_options;
+    pack_options.page_side = devicePageSide(context, options.max_atlas);
+    pack_options.gutter = options.gutter;
+    pack_options.flat_blocks = charts.unseen_faces;
+    const AtlasLayout layout = packCharts(charts, pack_options);
+    report.downscaled_charts = layout.downscaled_charts;
+    report.atlas_fill_ratio = layout.fill_ratio;
+    if (layout.downscaled_charts > 0)
+        report.warnings.push_back(cat(layout.downscaled_charts, " chart(s) larger than an atlas page (",
+                                      pack_options.page_side, " texels) were scaled down to fit"));
+    for (const glm::ivec2& size : layout.page_sizes) report.pages.emplace_back(size.x, size.y);
+    AtlasRaster raster = rasterizeAtlas(charts, layout, options.gutter);
+    report.faces_without_texel = raster.faces_without_texel;
+    pack_clock.done();
+
+    // ---- Pass 2: texel sampling, photo after photo.
+    StageClock sample_clock(report, "texel sampling");
+    const RasterMesh raster_mesh = makeRasterMesh(mesh);
+    const TexelCandidates candidates = texelCandidates(selection, charts);
+    double sample_gpu_ms = 0;
+    std::vector<std::vector<uint32_t>> page_texels;
+    {
+        GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates);
+        GpuRasterizer rasterizer(context, raster_mesh);
+        vk::GpuTimer timer(context, 512);
+        std::vector<size_t> needed;
+        for (size_t index : photo_list)
+            if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);
+        report.photos.resize(scene.photos.size());
+        for (size_t i = 0; i < scene.photos.size(); ++i) {
+            report.photos[i].name = scene.model.images[scene.photos[i].image_index].name;
+            report.photos[i].faces_chosen = 0;
+            report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
+        }
+        for (uint32_t p : charts.chart_photo)
+            if (p != ViewSelection::kNoPhoto) ++report.photos[p].faces_chosen;
+        // Photos that texture many faces first: once a texel holds a strict
+        // sample from its chart photo, its fallbacks skip it at once, so
+        // fallback work mostly lands on texels that really need it. (Any
+        // order gives the same atlas.)
+        std::stable_sort(needed.begin(), needed.end(), [&](size_t a, size_t b) {
+            return report.photos[a].faces_chosen > report.photos[b].faces_chosen;
+        });
+        std::vector<PhotoToDecode> to_decode;
+        for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+        PhotoStream stream(std::move(to_decode), options.prefetch_photos);
+        RasterOptions raster_options;
+        raster_options.cull_back_faces = options.cull_back_faces;
+        for (size_t n = 0; n < needed.size(); ++n) {
+            const ScenePhoto& scene_photo = scene.photos[needed[n]];
+            const ColmapImage& image = scene.model.images[scene_photo.image_index];
+            const Camera& camera = scene.model.cameraOf(image);
+            progress.update("texel sampling", n, needed.size(), image.name);
+            const DecodedPhoto decoded = stream.next();
+            const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
+            timer.clear();
+            sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
+            for (const RasterBand& band : rasterizer.bands(view.frame)) {
+                rasterizer.rasterizeBand(view, band, &timer);
+                sampler.sampleBand(rasterizer.keys(), band, &timer);
+            }
+            for (const auto& scope : timer.millis()) sample_gpu_ms += scope.second;
+            report.photos[needed[n]].used = true;
+        }
+        progress.update("texel sampling", needed.size(), needed.size(), "");
+        progress.finish("texel sampling");
+        for (size_t k = 0; k < layout.page_sizes.size(); ++k) page_texels.push_back(sampler.downloadPage(k));
+    }
+    sample_clock.done(sample_gpu_ms);
+
+    // ---- Hole fill, gutters, flat colours for faces no photo sees.
+    StageClock fill_clock(report, "fill");
+    const FaceCoverage coverage = faceCoverage(raster, page_texels, mesh.faces.size());
+    report.faces_textured = coverage.complete;
+    report.faces_partial = coverage.partial;
+    std::vector<glm::vec3> colours(mesh.faces.size(), glm::vec3(0.0f));
+    std::vector<uint8_t> known(mesh.faces.size(), 0);
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+        const uint32_t s = selection.chosen_stats[f];
+        if (s == ViewSelection::kNoPhoto || charts.chart_photo[f] == ViewSelection::kNoPhoto) continue;
+        colours[f] = vis.stats[s].mean_colour;
+        known[f] = 1;
+    }
+    const std::vector<glm::vec3> face_colours = diffuseFaceColours(adjacency, colours, known, glm::vec3(0.5f));
+    std::vector<RgbImage> pages;
+    for (size_t k = 0; k < page_texels.size(); ++k) {
+        pages.push_back(finishAtlasPage(page_texels[k], raster.pages[k], face_colours, AtlasFillOptions{}, report.fill));
+        page_texels[k] = {};
+    }
+    paintFlatBlocks(charts, layout, face_colours, pages);
+    fill_clock.done();
+
+    // ---- Output.
+    StageClock out_clock(report, "output");
+    TexturedModel model = buildTexturedModel(mesh, charts, layout, raster, views, std::move(pages));
+    raster = {};
+    report.vertices_out = model.positions.size();
+    ModelWriteOptions write_options;
+    write_options.format = options.atlas_format;
+    if (options.output.extension() == ".obj")
+        writeObj(options.output, model, write_options);
+    else
+        writeGlb(options.output, model, write_options);
+    out_clock.done();
+
+    if (report.faces_untextured > 0)
+        log::info(cat(report.faces_untextured, " of ", report.faces,
+                      " faces are seen by no photo: given a colour diffused from their neighbours"));
+    report.total_ms = msSince(t_start);
+    report.peak_memory_mb = peakMemoryMb();
+    return report;
+}
+
+}  // namespace vktex

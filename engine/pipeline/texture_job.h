@@ -1,0 +1,83 @@
+// The texturing job, stage after stage (the data flow of the whole tool):
+//   scene I/O -> visibility + statistics (pass 1 over the photos) -> view
+//   selection -> charts -> atlas packing and atlas raster -> texel sampling
+//   (pass 2 over the photos: visibility buffer again, then every texel from
+//   the best photo that sees it) -> hole fill and gutters -> output file.
+// Photos are streamed in both passes (at most two decoded at a time: the
+// current one and the next, decoded ahead on a worker thread).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "output/gltf_writer.h"
+#include "scene/scene.h"
+#include "selection/view_selection.h"
+#include "texturing/atlas_fill.h"
+
+namespace vktex {
+
+namespace vk {
+class Context;
+}
+
+struct TextureJobOptions {
+    SceneOptions scene;
+    std::filesystem::path mesh;
+    std::filesystem::path output;  // .glb or .obj (by extension)
+    int max_atlas = 8192;          // max atlas page side, texels
+    double texel_scale = 1.0;      // texels per ideal-plane pixel of the chosen photo
+    int gutter = 2;                // texels sampled beyond each chart's border
+    DataTerm data_term = DataTerm::Area;
+    AtlasFormat atlas_format = AtlasFormat::Png;
+    std::vector<std::string> exclude_photos;
+    bool cull_back_faces = false;
+    bool prefetch_photos = true;
+};
+
+struct StageTiming {
+    std::string name;
+    double wall_ms = 0;
+    double gpu_ms = 0;  // sum of GPU timestamp scopes of the stage (0 where it does no GPU work)
+};
+
+struct PhotoUse {
+    std::string name;
+    size_t faces_chosen = 0;    // faces whose chart photo it is
+    uint64_t sample_tiles = 0;  // 8x8 texel tiles it was sampled into (chosen + fallback)
+    bool used = false;          // processed in the sampling pass
+};
+
+struct TextureJobReport {
+    std::filesystem::path output;
+    size_t faces = 0, vertices_in = 0, vertices_out = 0;
+    size_t mesh_degenerate_dropped = 0, mesh_bad_index_dropped = 0;
+    size_t photos_total = 0, photos_found = 0, photos_excluded = 0;
+    // Faces: textured = every owned texel from a photo; partial = some texels
+    // were filled from neighbours (no photo saw them); untextured = no photo
+    // sees the face at all (flat colour diffused from neighbours, flagged).
+    size_t faces_textured = 0, faces_partial = 0, faces_untextured = 0;
+    size_t faces_without_texel = 0;  // charted faces smaller than a texel that own none (coloured by their neighbours)
+    size_t charts = 0, overlap_splits = 0, recharted_faces = 0, downscaled_charts = 0;
+    size_t non_manifold_edges = 0, open_edges = 0;
+    std::vector<std::pair<int, int>> pages;  // width, height
+    double atlas_fill_ratio = 0;
+    AtlasFillReport fill;
+    std::vector<PhotoUse> photos;
+    std::vector<StageTiming> stages;
+    double total_ms = 0;
+    double peak_memory_mb = 0;  // peak resident set of the process (getrusage)
+    std::string device;
+    std::vector<std::string> warnings;
+};
+
+// Throws vktex::Error on bad input (with file and element), and on failure;
+// the output is then not written (any older file stays intact).
+TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& options, Progress& progress);
+
+}  // namespace vktex

@@ -1,0 +1,89 @@
+// `vktex texture` end to end on the embedded sample (real photos, real mesh),
+// and its argument errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "scene/textured_model_read.h"
+#include "support/cli_run.h"
+
+namespace vktex {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSample = fs::path(VKTEX_TEST_DATA_DIR) / "sceaux_small";
+
+std::string readText(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+TEST(CliTexture, TexturesTheEmbeddedSampleWithValidation) {
+    test::TempDir tmp;
+    const fs::path out = tmp.path() / "sample.glb", report = tmp.path() / "report.json";
+    const test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh",
+                                            (kSample / "scene_mesh.ply").string(), "--out", out.string(), "--report",
+                                            report.string(), "--validate"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, out.string() + "\n");
+    EXPECT_NE(r.err.find("faces: "), std::string::npos) << r.err;
+    const TexturedModel model = readTexturedModel(out);
+    size_t triangles = 0;
+    for (const auto& p : model.primitives) triangles += p.indices.size() / 3;
+    EXPECT_EQ(triangles, 14709u);
+    for (const glm::vec2& uv : model.uvs) {
+        ASSERT_GE(uv.x, 0.0f);
+        ASSERT_LE(uv.x, 1.0f);
+        ASSERT_GE(uv.y, 0.0f);
+        ASSERT_LE(uv.y, 1.0f);
+    }
+    const std::string json = readText(report);
+    for (const char* key : {"\"textured\"", "\"untextured\"", "\"charts\"", "\"pages\"", "\"stages\"",
+                            "\"peak_memory_mb\"", "\"texel sampling\""})
+        EXPECT_NE(json.find(key), std::string::npos) << key;
+}
+
+TEST(CliTexture, ExcludedPhotoIsNotSampled) {
+    test::TempDir tmp;
+    const fs::path report = tmp.path() / "report.json";
+    const test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh",
+                                            (kSample / "scene_mesh.ply").string(), "--out",
+                                            (tmp.path() / "x.glb").string(), "--report", report.string(),
+                                            "--exclude-photo", "00005.jpg", "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string json = readText(report);
+    const size_t at = json.find("\"name\": \"00005.jpg\"");
+    ASSERT_NE(at, std::string::npos) << json;
+    EXPECT_NE(json.find("\"faces_chosen\": 0", at), std::string::npos);
+    EXPECT_LT(json.find("\"sampled\": false", at), json.find("\"name\"", at + 10));
+}
+
+TEST(CliTexture, ArgumentErrorsAreSpecific) {
+    test::TempDir tmp;
+    const std::string mesh = (kSample / "scene_mesh.ply").string();
+    const std::string out = (tmp.path() / "x.glb").string();
+    test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out,
+                                      "--visibility", "raycast"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--visibility expects 'zbuffer', got 'raycast'"), std::string::npos) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out, "--data-term", "sharp"});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("sharp"), std::string::npos) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", (tmp.path() / "none.ply").string(), "--out",
+                      out});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("none.ply"), std::string::npos) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out, "--exclude-photo",
+                      "nope.jpg"});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("nope.jpg"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace vktex
