@@ -124,7 +124,7 @@ TEST(ViewSelection, FullyVisibleFaceKeepsOnlyTheChosenPhoto) {
     EXPECT_EQ(candidates(v, 0), (std::vector<uint32_t>{1}));
     // Only the CHOSEN photo's fraction matters: a fully visible fallback does
     // not cut the list.
-    stats = {entry(0, 0, 1.0, 10, 1.0f, 1.0f), entry(0, 1, 3.0, 10, 1.0f, 0.97f)};
+    stats = {entry(0, 0, 1.0, 10, 1.0f, 1.0f), entry(0, 1, 3.0, 10000, 1.0f, 0.97f)};
     v = selectViews(stats, 1, 2, gmi());
     EXPECT_EQ(candidates(v, 0), (std::vector<uint32_t>{1, 0}));
     // The threshold is an option.
@@ -133,6 +133,19 @@ TEST(ViewSelection, FullyVisibleFaceKeepsOnlyTheChosenPhoto) {
     stats = {entry(0, 0, 1.0, 10, 1.0f, 0.5f), entry(0, 1, 0.5)};
     v = selectViews(stats, 1, 2, options);
     EXPECT_EQ(candidates(v, 0), (std::vector<uint32_t>{0}));
+}
+
+// A hidden area within the pixel-count noise (sqrt(area)) is not occlusion.
+TEST(ViewSelection, PixelCountNoiseIsNotOcclusion) {
+    // 9 px face, 7 seen: 2 missing <= sqrt(9) = 3.
+    std::vector<FaceViewStats> stats = {entry(0, 0, 1.0, 7, 1.0f, 7.0f / 9.0f), entry(0, 1, 0.5)};
+    EXPECT_EQ(candidates(selectViews(stats, 1, 2, gmi()), 0), (std::vector<uint32_t>{0}));
+    // 9 px face, 5 seen: 4 missing > 3: fallbacks.
+    stats = {entry(0, 0, 1.0, 5, 1.0f, 5.0f / 9.0f), entry(0, 1, 0.5)};
+    EXPECT_EQ(candidates(selectViews(stats, 1, 2, gmi()), 0), (std::vector<uint32_t>{0, 1}));
+    // 10000 px face, 9500 seen: 500 missing > 100.
+    stats = {entry(0, 0, 1.0, 9500, 1.0f, 0.95f), entry(0, 1, 0.5)};
+    EXPECT_EQ(candidates(selectViews(stats, 1, 2, gmi()), 0), (std::vector<uint32_t>{0, 1}));
 }
 
 TEST(ViewSelection, PartlyVisibleFaceKeepsUpToMaxCandidates) {

@@ -108,7 +108,15 @@ ViewSelection selectViews(const std::vector<FaceViewStats>& stats, size_t face_c
         if (!candidates.empty()) {
             std::sort(candidates.begin(), candidates.end(), better);
             const Candidate& best = candidates.front();
-            const bool fully_visible = stats[best.entry].visible_fraction >= options.fully_visible_fraction;
+            const FaceViewStats& chosen = stats[best.entry];
+            // Counting pixel centres inside a triangle misses its area by up
+            // to about its perimeter / 2 in pixels (~2.3 sqrt(area)): a small
+            // face may look partly hidden when nothing hides it. Only a
+            // deficit beyond that noise asks for fallbacks.
+            const double area = double(chosen.projected_area);
+            const double hidden = area - double(chosen.visible_pixels);
+            const bool fully_visible = chosen.visible_fraction >= options.fully_visible_fraction ||
+                                       hidden <= kPixelCountNoise * std::sqrt(std::max(area, 0.0));
             const size_t keep = fully_visible ? 1 : std::min<size_t>(options.max_candidates, candidates.size());
             for (size_t k = 0; k < keep; ++k) {
                 out.photos.push_back(candidates[k].photo);

@@ -51,6 +51,13 @@ struct ViewSelectionOptions {
     float fully_visible_fraction = 0.98f;
 };
 
+// A face also counts as fully visible when its hidden area (projected_area -
+// visible_pixels) is within kPixelCountNoise * sqrt(projected_area) pixels:
+// the error of counting pixel centres on a triangle that size. Without it,
+// nearly every small face of a dense scan asks for fallbacks (on the 175k-face
+// Sceaux mesh: 714k fallback tiles of 8 x 8 texels over 11 photos).
+inline constexpr double kPixelCountNoise = 1.0;
+
 struct ViewSelection {
     static constexpr uint32_t kNoPhoto = 0xFFFFFFFFu;
     // Per face, candidates best first: photos[offsets[f] .. offsets[f + 1]),
