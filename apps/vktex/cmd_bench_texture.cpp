@@ -2,6 +2,7 @@
 // run in a child process (`vktex texture ... --report`), so every run starts
 // cold like a user's and its peak memory is its own (wait4's ru_maxrss).
 // Prints per-stage and total wall-time medians and the peak memory.
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -61,8 +62,13 @@ RunResult runChild(const std::vector<std::string>& args) {
     argv.push_back(nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     pid_t pid = 0;
-    if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
-        throw Error(cat("bench texture: cannot start ", args[0]));
+    // The child's stdout (the output path) is not part of the table.
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawned != 0) throw Error(cat("bench texture: cannot start ", args[0]));
     int status = 0;
     rusage usage{};
     if (wait4(pid, &status, 0, &usage) != pid) throw Error("bench texture: wait4 failed");
