@@ -12,11 +12,8 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 namespace vktex {
 namespace {
@@ -32,23 +29,6 @@ constexpr double kMaxCorner = 4.0 * kMaxPageSide;
 // diagonals in row-major order (up-left, up-right, down-left, down-right).
 constexpr int kNeighbourDx[8] = {-1, 1, 0, 0, -1, 1, -1, 1};
 constexpr int kNeighbourDy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
-
-// Sizes `v` to n zeros, asking Linux for transparent huge pages first: the
-// maps are tens of MB, and faulting them in 4 KiB pages costs more than the
-// rasterization itself (about 10x, measured on a VM). Advice only: ignored
-// where unsupported.
-template <class T>
-void assignZeros(std::vector<T>& v, size_t n) {
-    v.clear();
-    v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr uintptr_t kPage = 4096;
-    const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kPage - 1) & ~(kPage - 1);
-    const uintptr_t end = reinterpret_cast<uintptr_t>(v.data() + n) & ~(kPage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#endif
-    v.assign(n, T(0));
-}
 
 struct Fixed {
     int64_t x = 0, y = 0;
@@ -217,8 +197,8 @@ AtlasRaster rasterizeAtlas(const ChartSet& charts, const AtlasLayout& layout, in
         AtlasPageMap& m = out.pages[p];
         m.width = layout.page_sizes[p].x;
         m.height = layout.page_sizes[p].y;
-        assignZeros(m.owner, static_cast<size_t>(m.width) * m.height);  // kFree == 0
-        assignZeros(m.gutter, m.owner.size());
+        assignZerosHugePages(m.owner, static_cast<size_t>(m.width) * m.height);  // kFree == 0
+        assignZerosHugePages(m.gutter, m.owner.size());
     }
     out.faces.resize(charts.chart_of_face.size());
 

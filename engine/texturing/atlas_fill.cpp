@@ -10,11 +10,8 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 namespace vktex {
 namespace {
@@ -27,22 +24,6 @@ enum State : uint8_t {
     kQueued = 3,    // in the next sweep's frontier (still without colour)
     kFreeEdge = 4,  // free, next to an owned texel: the first dilation ring
 };
-
-// Reserves room for n elements, asking Linux for transparent huge pages: a
-// page's image and state are tens of MB, and faulting them in 4 KiB pages
-// costs more than the fill itself (measured on a VM). Advice only: ignored
-// where unsupported.
-template <class T>
-void reserveHuge(std::vector<T>& v, size_t n) {
-    v.clear();
-    v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr uintptr_t kPage = 4096;
-    const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kPage - 1) & ~(kPage - 1);
-    const uintptr_t end = reinterpret_cast<uintptr_t>(v.data() + n) & ~(kPage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#endif
-}
 
 uint8_t alphaOf(uint32_t texel) { return static_cast<uint8_t>(texel >> 24); }
 
@@ -155,8 +136,8 @@ RgbImage finishAtlasPage(const std::vector<uint32_t>& texels, const AtlasPageMap
     image.height = page.height;
     std::vector<uint8_t> state;
     // Written row by row (appended from a row buffer), so neither is zeroed first.
-    reserveHuge(image.rgb, 3 * count);
-    reserveHuge(state, count);
+    reserveHugePages(image.rgb, 3 * count);
+    reserveHugePages(state, count);
     std::vector<uint8_t> row_rgb(3 * static_cast<size_t>(page.width)), row_state(static_cast<size_t>(page.width));
     size_t holes = 0, hole_frontier = 0, free_edge = 0;
     const int w = page.width, h = page.height;
