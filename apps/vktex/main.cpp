@@ -1,4 +1,5 @@
 // vktex: one binary, one subcommand per job (see commands.h).
+#include <malloc.h>
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -52,7 +53,17 @@ void printHelp(FILE* out) {
 
 }  // namespace
 
+namespace {
+constexpr int kMmapThresholdBytes = 1 << 20;
+}  // namespace
+
 int main(int argc, char** argv) {
+    // Photos, visibility buffers and atlas pages are tens of MB each and come
+    // and go per photo and per stage. glibc raises its mmap threshold after
+    // the first such buffer is freed and then keeps later ones in its heaps,
+    // so freed memory stayed resident (about 200 MB on the 175k-face Sceaux
+    // job). A fixed threshold keeps every large buffer mmapped: freed at once.
+    mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) {
         printHelp(stderr);

@@ -1,6 +1,9 @@
 #include "pipeline/texture_job.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <algorithm>
 #include <chrono>
@@ -32,6 +35,16 @@ using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// Current resident set, MB (for the per-stage debug lines).
+double residentMb() {
+    long pages = 0, resident = 0;
+    if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+        if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+        std::fclose(f);
+    }
+    return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
 double peakMemoryMb() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -44,7 +57,8 @@ public:
     StageClock(TextureJobReport& report, std::string name) : m_report(report), m_name(std::move(name)) {}
     void done(double gpu_ms = 0) {
         m_report.stages.push_back({m_name, msSince(m_start), gpu_ms});
-        log::debug(cat("stage ", m_name, ": ", m_report.stages.back().wall_ms, " ms"));
+        log::debug(cat("stage ", m_name, ": ", m_report.stages.back().wall_ms, " ms, resident ", residentMb(),
+                       " MB, peak so far ", peakMemoryMb(), " MB"));
     }
 
 private:
