@@ -1,6 +1,7 @@
 #include "bench_common.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "cli.h"
@@ -53,6 +54,28 @@ ScenePairs defaultScenes(const std::vector<std::pair<const char*, const char*>>&
                                 (shared / scene / mesh).lexically_normal().string());
     if (scenes.empty()) throw Error(cat("no scenes given and none found in ", shared.string()));
     return scenes;
+}
+
+std::vector<Option> benchOptions() {
+    return {{"scene", "DIR", "scene folder (repeatable, paired with --mesh in order)"},
+            {"mesh", "FILE", "mesh for the preceding --scene"},
+            {"repeat", "N", "runs per scene (default 3)"},
+            {"out", "FILE", "also write the table here"}};
+}
+
+bool parseBench(Args& args, const ArgList& argv, const std::string& command,
+                const std::vector<std::pair<const char*, const char*>>& defaults, BenchRun& run) {
+    run.scenes = takeScenePairs(argv, command);
+    args.parse(withoutScenePairs(argv));
+    if (args.flag("help")) {
+        std::fputs(args.help().c_str(), stdout);
+        return false;
+    }
+    args.applyLogLevel();
+    run.repeats = static_cast<int>(args.number("repeat", 3));
+    if (run.repeats < 1) throw UsageError(cat("vktex ", command, ": --repeat must be at least 1"));
+    if (run.scenes.empty()) run.scenes = defaultScenes(defaults);
+    return true;
 }
 
 }  // namespace vktex::cli

@@ -60,22 +60,15 @@ int runBenchVisibility(const ArgList& argv) {
               "of the per-run sums. Without --scene, runs the shared test scenes found beside the\n"
               "repository (../shared/scenes: sceaux with both meshes, facade, stone). Prints a Markdown\n"
               "table; --out also writes it to a file.",
-              {{"scene", "DIR", "scene folder (repeatable, paired with --mesh in order)"},
-               {"mesh", "FILE", "mesh for the preceding --scene"},
-               {"repeat", "N", "runs per scene (default 3)"},
-               {"out", "FILE", "also write the table here"}});
-    ScenePairs scenes = takeScenePairs(argv, "bench visibility");
-    args.parse(withoutScenePairs(argv));
-    if (args.flag("help")) {
-        std::fputs(args.help().c_str(), stdout);
+              benchOptions());
+    BenchRun run;
+    if (!parseBench(args, argv, "bench visibility",
+                    {{"sceaux", "scene_mesh.ply"}, {"sceaux", "scene_mesh_refine.ply"}, {"facade", "mesh.ply"},
+                     {"stone", "mesh.ply"}},
+                    run))
         return kExitOk;
-    }
-    args.applyLogLevel();
-    const int repeats = static_cast<int>(args.number("repeat", 3));
-    if (repeats < 1) throw UsageError("vktex bench visibility: --repeat must be at least 1");
-    if (scenes.empty())
-        scenes = defaultScenes({{"sceaux", "scene_mesh.ply"}, {"sceaux", "scene_mesh_refine.ply"}, {"facade", "mesh.ply"},
-                                {"stone", "mesh.ply"}});
+    const int repeats = run.repeats;
+    const ScenePairs& scenes = run.scenes;
 
     vk::Context context({args.flag("validate"), args.value("device").value_or("")});
     std::ostringstream table;

@@ -88,20 +88,13 @@ int runBenchTexture(const ArgList& argv) {
               "Times `vktex texture` per scene (each run a fresh process, output to a temporary folder):\n"
               "medians over --repeat runs of each stage's wall time and of the whole process, and the\n"
               "largest peak resident memory. Without --scene: sceaux with both meshes from ../shared/scenes.",
-              {{"scene", "DIR", "scene folder (repeatable, paired with --mesh in order)"},
-               {"mesh", "FILE", "mesh for the preceding --scene"},
-               {"repeat", "N", "runs per scene (default 3)"},
-               {"out", "FILE", "also write the table here"}});
-    std::vector<std::pair<std::string, std::string>> scenes = takeScenePairs(argv, "bench texture");
-    args.parse(withoutScenePairs(argv));
-    if (args.flag("help")) {
-        std::fputs(args.help().c_str(), stdout);
+              benchOptions());
+    BenchRun run;
+    if (!parseBench(args, argv, "bench texture", {{"sceaux", "scene_mesh.ply"}, {"sceaux", "scene_mesh_refine.ply"}},
+                    run))
         return kExitOk;
-    }
-    args.applyLogLevel();
-    const int repeats = static_cast<int>(args.number("repeat", 3));
-    if (repeats < 1) throw UsageError("vktex bench texture: --repeat must be at least 1");
-    if (scenes.empty()) scenes = defaultScenes({{"sceaux", "scene_mesh.ply"}, {"sceaux", "scene_mesh_refine.ply"}});
+    const int repeats = run.repeats;
+    const ScenePairs& scenes = run.scenes;
 
     char self[4096];
     const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);

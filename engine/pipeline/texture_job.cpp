@@ -206,7 +206,6 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         report.photos.resize(scene.photos.size());
         for (size_t i = 0; i < scene.photos.size(); ++i) {
             report.photos[i].name = scene.model.images[scene.photos[i].image_index].name;
-            report.photos[i].faces_chosen = 0;
             report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
         }
         for (uint32_t p : charts.chart_photo)

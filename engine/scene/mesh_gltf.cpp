@@ -19,6 +19,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "scene/gltf_nodes.h"
 #include "scene/mesh_readers.h"
 
 namespace vktex::detail {
@@ -180,33 +181,6 @@ const MeshGeometry& meshGeometry(const tinygltf::Model& model, int meshIndex,
     return g;
 }
 
-glm::dmat4 localTransform(const tinygltf::Node& node, size_t index, const std::string& file) {
-    constexpr size_t kMatrixValues = 16, kQuaternionValues = 4, kVectorValues = 3;
-    if (!node.matrix.empty()) {
-        if (node.matrix.size() != kMatrixValues)
-            throw Error(cat(file, ": node ", index, ": matrix must have 16 values"));
-        return glm::make_mat4(node.matrix.data());  // both column-major
-    }
-    glm::dmat4 m(1.0);
-    if (!node.translation.empty()) {
-        if (node.translation.size() != kVectorValues)
-            throw Error(cat(file, ": node ", index, ": translation must have 3 values"));
-        m = glm::translate(m, glm::make_vec3(node.translation.data()));
-    }
-    if (!node.rotation.empty()) {
-        if (node.rotation.size() != kQuaternionValues)
-            throw Error(cat(file, ": node ", index, ": rotation must have 4 values"));
-        const std::vector<double>& r = node.rotation;  // glTF order: x, y, z, w
-        m *= glm::mat4_cast(glm::normalize(glm::dquat(r[3], r[0], r[1], r[2])));
-    }
-    if (!node.scale.empty()) {
-        if (node.scale.size() != kVectorValues)
-            throw Error(cat(file, ": node ", index, ": scale must have 3 values"));
-        m = glm::scale(m, glm::make_vec3(node.scale.data()));
-    }
-    return m;  // T * R * S
-}
-
 struct Flattener {
     const tinygltf::Model& model;
     const std::string& file;
@@ -223,7 +197,7 @@ struct Flattener {
             throw Error(cat(file, ": node ", index, " is reached twice; glTF nodes must form a tree"));
         visited[i] = true;
         const tinygltf::Node& node = model.nodes[i];
-        const glm::dmat4 world = parent * localTransform(node, i, file);
+        const glm::dmat4 world = parent * gltf_read::nodeTransform(node, i, file);
         if (node.mesh >= 0) {
             if (static_cast<size_t>(node.mesh) >= model.meshes.size())
                 throw Error(cat(file, ": node ", index, ": mesh ", node.mesh, " does not exist"));
@@ -236,7 +210,7 @@ struct Flattener {
         const size_t base = soup.positions.size();
         for (const glm::dvec3& p : g.positions) {
             const glm::dvec3 w(world * glm::dvec4(p, 1.0));
-            const glm::dvec3 out = options.gltf_y_up_to_z_up ? glm::dvec3(w.x, -w.z, w.y) : w;
+            const glm::dvec3 out = options.gltf_y_up_to_z_up ? gltf_read::yUpToZUp(w) : w;
             if (!isFinite(out))
                 throw Error(cat(file, ": node ", node, " transforms a vertex to a non-finite position"));
             soup.positions.push_back(out);

@@ -25,6 +25,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "scene/gltf_accessors.h"
+#include "scene/gltf_nodes.h"
 #include "scene/gltf_pages.h"
 
 namespace vktex {
@@ -151,36 +152,6 @@ bool decodePrimitive(const tinygltf::Model& gltf, const tinygltf::Primitive& pri
     return true;
 }
 
-glm::dmat4 localTransform(const tinygltf::Node& node, size_t index, const std::string& file) {
-    constexpr size_t kMatrixValues = 16, kQuaternionValues = 4, kVectorValues = 3;
-    auto need = [&](const std::vector<double>& v, size_t n, const char* what) {
-        if (v.size() != n)
-            throw Error(cat(file, ": node ", index, ": ", what, " must have ", n, " values, got ", v.size()));
-    };
-    if (!node.matrix.empty()) {
-        need(node.matrix, kMatrixValues, "matrix");
-        return glm::make_mat4(node.matrix.data());  // both column-major
-    }
-    glm::dmat4 m(1.0);
-    if (!node.translation.empty()) {
-        need(node.translation, kVectorValues, "translation");
-        m = glm::translate(m, glm::make_vec3(node.translation.data()));
-    }
-    if (!node.rotation.empty()) {
-        need(node.rotation, kQuaternionValues, "rotation");
-        const std::vector<double>& r = node.rotation;  // glTF order: x, y, z, w
-        m *= glm::mat4_cast(glm::normalize(glm::dquat(r[3], r[0], r[1], r[2])));
-    }
-    if (!node.scale.empty()) {
-        need(node.scale, kVectorValues, "scale");
-        m = glm::scale(m, glm::make_vec3(node.scale.data()));
-    }
-    return m;  // T * R * S
-}
-
-// glTF Y-up (x, y, z) -> world Z-up (x, -z, y), as loadMesh does.
-glm::dvec3 toZUp(const glm::dvec3& v) { return {v.x, -v.z, v.y}; }
-
 struct Flattener {
     Flattener(const tinygltf::Model& g, const std::string& f, gltf_read::PageTable& p)
         : gltf(g), file(f), pages(p), meshes(g.meshes.size()), visited(g.nodes.size(), false) {}
@@ -205,7 +176,7 @@ struct Flattener {
             throw Error(cat(file, ": node ", index, " is reached twice; glTF nodes must form a tree"));
         visited[i] = true;
         const tinygltf::Node& node = gltf.nodes[i];
-        const glm::dmat4 world = parent * localTransform(node, i, file);
+        const glm::dmat4 world = parent * gltf_read::nodeTransform(node, i, file);
         if (node.mesh >= 0) {
             if (static_cast<size_t>(node.mesh) >= gltf.meshes.size())
                 throw Error(cat(file, ": node ", index, ": mesh ", node.mesh, " does not exist (", gltf.meshes.size(),
@@ -242,7 +213,7 @@ struct Flattener {
             if (v.positions.size() > std::numeric_limits<uint32_t>::max() - positions.size())
                 throw Error(cat(file, ": more than 2^32 vertices after instancing (node ", node, ")"));
             for (const glm::dvec3& p : v.positions) {
-                const glm::dvec3 w = toZUp(glm::dvec3(world * glm::dvec4(p, 1.0)));
+                const glm::dvec3 w = gltf_read::yUpToZUp(glm::dvec3(world * glm::dvec4(p, 1.0)));
                 if (!isFinite(w))
                     throw Error(cat(file, ": node ", node, " transforms a vertex to a non-finite position"));
                 positions.push_back(w);
@@ -270,7 +241,7 @@ struct Flattener {
         for (size_t s = 0; s < m.vertexSets.size(); ++s) {
             const VertexSet& v = m.vertexSets[s];
             for (size_t i = 0; i < v.positions.size(); ++i) {
-                glm::dvec3 n = v.normals.empty() ? glm::dvec3(0.0) : toZUp(normalMatrix * v.normals[i]);
+                glm::dvec3 n = v.normals.empty() ? glm::dvec3(0.0) : gltf_read::yUpToZUp(normalMatrix * v.normals[i]);
                 if (!(glm::length(n) > 0.0) || !isFinite(n)) n = computed[base[s] + i - first];
                 const double len = glm::length(n);
                 normals.push_back(len > 0.0 && std::isfinite(len) ? glm::vec3(n / len) : glm::vec3(0.0f, 0.0f, 1.0f));

@@ -203,12 +203,7 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     s.photo_open = false;
     camera.validate();
     checkPhotoMatchesCamera(image, camera);
-    const VkDeviceSize bytes = VkDeviceSize(image.width) * VkDeviceSize(image.height) * sizeof(uint32_t);
-    const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
-    if (bytes > range)
-        throw Error(cat("texel sampling: a ", image.width, "x", image.height, " photo needs ", bytes,
-                        " bytes in one storage buffer, more than this device's maxStorageBufferRange of ", range,
-                        " bytes; downscale the photos"));
+    const VkDeviceSize bytes = packedPhotoBytes(image, s.ctx.limits().maxStorageBufferRange, "texel sampling");
     if (!s.photo.valid() || s.photo.size() < bytes) {
         s.photo = vk::Buffer(s.ctx, bytes, kStorage, vk::MemoryKind::HostVisible, "texel photo");
         for (Impl::Page& page : s.pages) page.set.bindBuffer(shader::kTexelBindingPhoto, s.photo);

@@ -175,14 +175,7 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
     s.have_band = false;
     camera.validate();
     checkPhotoMatchesCamera(photo, camera);
-    // The size check comes before any pixel is touched: a photo that cannot be
-    // bound is refused without packing hundreds of megabytes first.
-    const VkDeviceSize bytes = VkDeviceSize(photo.width) * VkDeviceSize(photo.height) * sizeof(uint32_t);
-    const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
-    if (bytes > range)
-        throw Error(cat("photo statistics: a ", photo.width, "x", photo.height, " photo needs ", bytes,
-                        " bytes in one storage buffer, more than this device's maxStorageBufferRange of ", range,
-                        " bytes (", range / sizeof(uint32_t), " pixels); downscale the photos"));
+    const VkDeviceSize bytes = packedPhotoBytes(photo, s.ctx.limits().maxStorageBufferRange, "photo statistics");
     // Buffers are kept across photos and only grow (the shaders index by the
     // push-constant size, so a larger buffer is fine).
     if (!s.photo.valid() || s.photo.size() < bytes) {

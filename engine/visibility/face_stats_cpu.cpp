@@ -105,6 +105,16 @@ std::vector<uint32_t> packPhotoRgba8(const Photo& photo) {
     return out;
 }
 
+uint64_t packedPhotoBytes(const Photo& photo, uint64_t max_storage_buffer_range, const char* stage) {
+    const uint64_t bytes = uint64_t(photo.width) * uint64_t(photo.height) * sizeof(uint32_t);
+    if (bytes > max_storage_buffer_range)
+        throw Error(cat(stage, ": a ", photo.width, "x", photo.height, " photo needs ", bytes,
+                        " bytes in one storage buffer, more than this device's maxStorageBufferRange of ",
+                        max_storage_buffer_range, " bytes (", max_storage_buffer_range / sizeof(uint32_t),
+                        " pixels); downscale the photos"));
+    return bytes;
+}
+
 std::vector<float> photoGradientCpu(const Photo& photo) {
     const std::vector<uint32_t> texels = packPhotoRgba8(photo);
     const int w = photo.width, h = photo.height;

@@ -36,6 +36,12 @@ std::vector<uint32_t> packPhotoRgba8(const Photo& photo);
 // width * height texels; also throws vktex::Error if `out` has another size.
 void packPhotoRgba8(const Photo& photo, std::span<uint32_t> out);
 
+// Bytes of the photo packed as RGBA8 (4 per pixel), checked against one
+// storage-buffer binding: throws vktex::Error naming `stage`, the photo size
+// and the device's maxStorageBufferRange when it does not fit. Checked before
+// any pixel is touched, so an unbindable photo is refused without packing it.
+uint64_t packedPhotoBytes(const Photo& photo, uint64_t max_storage_buffer_range, const char* stage);
+
 // Per photo pixel, the Sobel / 8 gradient magnitude of Rec. 709 luminance
 // (face_stats.h), clamp-to-edge; what photo_gradient.comp computes.
 std::vector<float> photoGradientCpu(const Photo& photo);
