@@ -50,8 +50,12 @@ if(VKTEX_WERROR)
   target_compile_options(vktex_warnings INTERFACE -Werror)
 endif()
 
+# The sanitizer build exists to find memory and UB errors, not to be fast: -O1 with line tables
+# (-g1, enough for ASan's stack traces) compiles in half the time of -O2 -g. These options come
+# after the build type's flags on the command line, so they win.
 if(VKTEX_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+    -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

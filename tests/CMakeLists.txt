@@ -13,6 +13,14 @@ target_compile_definitions(vktex_test_support PUBLIC
   VKTEX_SHARED_SCENES_DIR="${PROJECT_SOURCE_DIR}/../shared/scenes"
   VKTEX_CLI_PATH="$<TARGET_FILE:vktex>")
 
+# The test files themselves are mostly assertions: optimising them costs build time (half of a
+# CI build) and buys nothing. tests/support (the test renderers) keeps the build type's flags.
+if(VKTEX_SANITIZE)
+  set(VKTEX_TEST_OPT -O0)
+else()
+  set(VKTEX_TEST_OPT -O1)
+endif()
+
 file(GLOB VKTEX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${VKTEX_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -20,6 +28,7 @@ foreach(src ${VKTEX_TEST_SOURCES})
   set(module ${CMAKE_MATCH_1})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE vktex_test_support GTest::gtest GTest::gtest_main vktex_warnings)
+  target_compile_options(${name} PRIVATE ${VKTEX_TEST_OPT})
   if(module STREQUAL "cli")
     add_dependencies(${name} vktex)
     target_link_libraries(${name} PRIVATE vktex_engine)
