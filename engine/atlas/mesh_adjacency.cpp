@@ -94,7 +94,7 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
     validate(mesh);
     const size_t face_count = mesh.faces.size();
     uint32_t id_count = 0;
-    const std::vector<uint32_t> weld = weldPositions(mesh.positions, id_count);
+    std::vector<uint32_t> weld = weldPositions(mesh.positions, id_count);
     std::vector<uint32_t> start;
     std::vector<Side> sides;
     gatherSides(mesh, weld, id_count, start, sides);
@@ -147,6 +147,8 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
     out.offsets[face_count] = write;
     out.neighbours.resize(write);
     out.neighbours.shrink_to_fit();
+    out.weld = std::move(weld);
+    out.weld_count = id_count;
     return out;
 }
 

@@ -23,6 +23,11 @@ struct FaceAdjacency {
     std::span<const uint32_t> of(size_t face) const {
         return {neighbours.data() + offsets[face], neighbours.data() + offsets[face + 1]};
     }
+    // Per mesh vertex, the id of its position (vertices at exactly the same
+    // position share one; ids ascend with the lexicographic order of the
+    // positions), and the number of ids.
+    std::vector<uint32_t> weld;
+    uint32_t weld_count = 0;
     // Diagnostics for the report.
     size_t non_manifold_edges = 0;  // edges (welded) shared by more than two faces
     size_t open_edges = 0;          // edges of only one face
