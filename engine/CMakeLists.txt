@@ -37,15 +37,17 @@ vktex_engine_module(atlas PUBLIC_DEPS vktex_selection vktex_scene)
 # Texel sampling (GPU) and the atlas post-processing (hole fill, gutters).
 vktex_engine_module(texturing STRICT_FP PUBLIC_DEPS vktex_atlas vktex_visibility vktex_vk
   PRIVATE_DEPS vktex_shader_headers)
+# Colour adjustment of the sampled atlas (seam levelling).
+vktex_engine_module(colour PUBLIC_DEPS vktex_texturing vktex_atlas PRIVATE_DEPS Eigen3::Eigen vktex_shader_headers)
 # Files out: visibility images, textured models (glTF, OBJ), reports.
 vktex_engine_module(output PUBLIC_DEPS vktex_visibility vktex_scene
   PRIVATE_DEPS OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)
 # The whole texturing job, stage after stage.
-vktex_engine_module(pipeline PUBLIC_DEPS vktex_texturing vktex_output vktex_selection vktex_atlas)
+vktex_engine_module(pipeline PUBLIC_DEPS vktex_texturing vktex_colour vktex_output vktex_selection vktex_atlas)
 # Rendering a textured model from a photo's camera (virtual rephotography).
 vktex_engine_module(render PUBLIC_DEPS vktex_visibility vktex_scene)
 
 # Everything, for the CLI.
 add_library(vktex_engine INTERFACE)
 target_link_libraries(vktex_engine INTERFACE vktex_core vktex_vk vktex_scene vktex_visibility
-  vktex_selection vktex_atlas vktex_texturing vktex_output vktex_pipeline vktex_render)
+  vktex_selection vktex_atlas vktex_texturing vktex_colour vktex_output vktex_pipeline vktex_render)

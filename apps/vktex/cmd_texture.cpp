@@ -57,6 +57,8 @@ int runTexture(const ArgList& argv) {
                {"no-consistency", "", "keep photos whose colour of a face disagrees with the others (occluders)"},
                {"no-exposure", "", "no per-photo exposure / white-balance gains"},
                {"no-mrf", "", "per-face best photo instead of the MRF view selection (neighbours prefer one photo)"},
+               {"no-seam-levelling", "", "no colour levelling across seams (global offsets and local blend)"},
+               {"no-seam-blend", "", "seam levelling without its local blend along seams"},
                {"smoothness", "W", "MRF: cost of a seam between two faces, in data-cost units (default 0.03)"},
                {"data-term", "area|gmi", "view selection: visible area x cos (default) or gradient integral x cos^2"},
                {"atlas-format", "png|jpg", "atlas page images (default png)"},
@@ -89,6 +91,8 @@ int runTexture(const ArgList& argv) {
     options.photo_consistency = !args.flag("no-consistency");
     options.exposure = !args.flag("no-exposure");
     options.mrf = !args.flag("no-mrf");
+    options.seam_levelling = !args.flag("no-seam-levelling");
+    options.seam_blend = !args.flag("no-seam-blend");
     options.mrf_smoothness = args.number("smoothness", options.mrf_smoothness);
     if (!(options.mrf_smoothness >= 0.0) || !(options.mrf_smoothness < 1e6))
         throw UsageError(cat("--smoothness expects a weight >= 0, got ", options.mrf_smoothness));

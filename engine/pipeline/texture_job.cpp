@@ -15,6 +15,7 @@
 #include "atlas/chart_packing.h"
 #include "atlas/charts.h"
 #include "atlas/mesh_adjacency.h"
+#include "colour/seam_levelling.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "output/obj_writer.h"
@@ -309,6 +310,16 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         for (size_t k = 0; k < layout.page_sizes.size(); ++k) page_texels.push_back(sampler.downloadPage(k));
     }
     sample_clock.done(sample_gpu_ms);
+
+    // ---- Colour adjustment: seams levelled in the sampled texels.
+    if (options.seam_levelling) {
+        StageClock clock(report, "seam levelling");
+        SeamLevellingOptions seam_options;
+        seam_options.local = options.seam_blend;
+        levelSeams(mesh, adjacency, charts, raster, page_texels, seam_options, &quality.seam_levelling);
+        quality.seam_levelling_run = true;
+        clock.done();
+    }
 
     // ---- Hole fill, gutters, flat colours for faces no photo sees.
     StageClock fill_clock(report, "fill");

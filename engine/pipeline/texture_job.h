@@ -16,6 +16,7 @@
 
 #include <glm/glm.hpp>
 
+#include "colour/seam_levelling.h"
 #include "core/progress.h"
 #include "output/gltf_writer.h"
 #include "scene/scene.h"
@@ -58,10 +59,15 @@ struct TextureJobOptions {
     //  - exposure (selection/exposure_gains.h): per-photo per-channel gains
     //    from faces seen by several photos, applied when sampling (zbuffer only);
     //  - MRF view selection (selection/mrf_selection.h): neighbours prefer the
-    //    same photo (zbuffer and raycast; the per-face methods keep their own rule).
+    //    same photo (zbuffer and raycast; the per-face methods keep their own rule);
+    //  - seam levelling (colour/seam_levelling.h): per-vertex colour offsets
+    //    that make both sides of every seam agree, then a local blend along
+    //    seams (every method: it works on the sampled atlas).
     bool photo_consistency = true;
     bool exposure = true;
     bool mrf = true;
+    bool seam_levelling = true;
+    bool seam_blend = true;
     // Seam cost in units of the per-face normalised data cost. Measured
     // 2026-12-14 against no MRF: stone (dense, ideal photos; fast
     // rephotography proxy) 0.1 -0.17 dB, 0.03 -0.07 dB, 0.01 +0.03 dB;
@@ -98,6 +104,8 @@ struct QualityReport {
     double exposure_rms_before = 0, exposure_rms_after = 0;
     double energy_before = 0, energy_after = 0;
     size_t seams_before = 0, seams_after = 0, regions_before = 0, regions_after = 0, mrf_faces_changed = 0;
+    bool seam_levelling_run = false;
+    SeamLevellingReport seam_levelling;
 };
 
 struct TextureJobReport {

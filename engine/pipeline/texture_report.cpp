@@ -89,6 +89,22 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.key("regions_after").value(u(q.regions_after));
     j.key("faces_changed").value(u(q.mrf_faces_changed));
     j.endObject();
+    const SeamLevellingReport& sl = q.seam_levelling;
+    j.key("seam_levelling").beginObject();
+    j.key("run").value(q.seam_levelling_run);
+    j.key("seam_edges").value(u(sl.seam_edges));
+    j.key("seam_length").value(sl.seam_length);
+    j.key("seam_points").value(u(sl.seam_points));
+    j.key("vertex_pairs").value(u(sl.seam_pairs));
+    j.key("outlier_points").value(u(sl.outlier_points));
+    j.key("chart_vertices").value(u(sl.chart_vertices));
+    j.key("rms_before").value(sl.rms_before);
+    j.key("rms_after_global").value(sl.rms_after_global);
+    j.key("rms_after_local").value(sl.rms_after_local);
+    j.key("max_offset").value(sl.max_offset);
+    j.key("texels_global").value(u(sl.texels_global));
+    j.key("texels_local").value(u(sl.texels_local));
+    j.endObject();
     j.endObject();
     j.key("stages").beginArray();
     for (const StageTiming& s : r.stages)
@@ -120,12 +136,14 @@ std::string textureReportSummary(const TextureJobReport& r) {
                   pages.c_str(), 100.0 * r.atlas_fill_ratio);
     s += line;
     const QualityReport& q = r.quality;
-    if (q.consistency_run || q.exposure_run || q.mrf_run) {
+    if (q.consistency_run || q.exposure_run || q.mrf_run || q.seam_levelling_run) {
         std::snprintf(line, sizeof line,
                       "quality: %zu (face, photo) pairs rejected as inconsistent; exposure log-RMS %.3f -> %.3f; "
-                      "MRF energy %.1f -> %.1f, seams %zu -> %zu\n",
+                      "MRF energy %.1f -> %.1f, seams %zu -> %zu; seam colour RMS %.1f -> %.1f -> %.1f levels "
+                      "(%zu seam edges, length %.4g)\n",
                       q.rejected_pairs, q.exposure_rms_before, q.exposure_rms_after, q.energy_before, q.energy_after,
-                      q.seams_before, q.seams_after);
+                      q.seams_before, q.seams_after, q.seam_levelling.rms_before, q.seam_levelling.rms_after_global,
+                      q.seam_levelling.rms_after_local, q.seam_levelling.seam_edges, q.seam_levelling.seam_length);
         s += line;
     }
     std::string stages;
