@@ -41,6 +41,14 @@ int pixelPasses(int x, int y, uint face, float z) {
     return ratio <= 1.0f + params.depth_tolerance ? kPixelPasses : kPixelFails;
 }
 
+// Whether the buffer holds nothing at (x, y) (outside the frame or this band:
+// not known to be empty).
+bool pixelEmpty(int x, int y) {
+    if (x < 0 || y < int(pc.band_y0) || x >= int(params.frame_width) || y >= int(pc.band_y0 + pc.band_rows))
+        return false;
+    return keys[uint(y - int(pc.band_y0)) * params.frame_width + uint(x)] == kEmptyKey;
+}
+
 void main() {
     const uint tile_slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
     if (tile_slot >= pc.tile_count) return;
@@ -98,8 +106,17 @@ void main() {
                 bool strict = true;
                 if ((params.flags & kTexelFlagNoDepthTest) == 0u)
                     for (int dy = 0; dy < kStrictSide; ++dy)
-                        for (int dx = 0; dx < kStrictSide; ++dx)
-                            strict = strict && pixelPasses(sx + dx, sy + dy, face, cam.z) == kPixelPasses;
+                        for (int dx = 0; dx < kStrictSide; ++dx) {
+                            const int p = pixelPasses(sx + dx, sy + dy, face, cam.z);
+                            strict = strict && (p == kPixelPasses || p == kPixelEmpty);
+                        }
+                // The silhouette guard: no background anywhere near.
+                if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) {
+                    const int r = params.silhouette_px;
+                    for (int y = sy - r; y < sy + kStrictSide + r; ++y)
+                        for (int x = sx - r; x < sx + kStrictSide + r; ++x)
+                            strict = strict && !pixelEmpty(x, y);
+                }
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
                 const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);

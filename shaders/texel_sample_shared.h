@@ -12,8 +12,13 @@
 //     point's projection: a buffer pixel passes when it holds the face itself
 //     or a surface no nearer than the point by more than the tolerance.
 //     Strict: the 4 x 4 pixels around the projection (the bilinear footprint
-//     and its neighbours) all pass and the four photo taps are unmasked. Lenient: the pixel containing it passes (or is
-//     empty) and the photo texel there is unmasked;
+//     and its neighbours) all pass or are empty, and the four photo taps are
+//     unmasked; with the silhouette guard (kTexelFlagSilhouetteGuard) also no
+//     pixel of the (4 + 2 r) x (4 + 2 r) window around them is empty
+//     (background: the object's silhouette in this photo, where lens blur
+//     and JPEG mix sky into the surface's pixels), r = silhouette_px.
+//     Lenient: the pixel containing it passes (or is empty) and the photo
+//     texel there is unmasked;
 //  4. the photo sampled bilinearly at the point's position in the real photo
 //     (full camera model, distortion included), times the photo's exposure
 //     gain, rounded to 8 bits.
@@ -57,6 +62,8 @@ VKTEX_CONST(uint, kTexelFlagNoDepthTest, 1u);
 // through the camera model. Wrong for large triangles (the projection is not
 // affine, and distortion bends edges); kept to measure exactly that.
 VKTEX_CONST(uint, kTexelFlagAffine, 2u);
+// The silhouette guard (see step 3 above).
+VKTEX_CONST(uint, kTexelFlagSilhouetteGuard, 4u);
 
 // Ranks: 0 = the face's chart photo, 1.. the fallbacks in order.
 VKTEX_CONST(uint, kNotCandidate, 255u);
@@ -101,7 +108,7 @@ struct TexelPhotoParams {
     float depth_tolerance;   // kTexelDepthTolerance / f
     float near_plane;        // camera-space z below which a point is not seen
     uint flags;              // kTexelFlag*
-    uint pad1;
+    int silhouette_px;       // the guard's reach beyond the 4 x 4 window, ideal pixels
     vec4 gain;               // per-channel exposure gain applied to the sampled colour (w unused)
 };
 

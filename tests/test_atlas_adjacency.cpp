@@ -88,6 +88,10 @@ TEST(FaceAdjacency, DuplicateVerticesWeldByExactPosition) {
     EXPECT_TRUE(a.of(0).empty());
     EXPECT_TRUE(a.of(1).empty());
     EXPECT_EQ(a.open_edges, 6u);
+    // Per vertex its welded id: the two origins (+0.0 and -0.0) share one,
+    // the vertex one ulp away has its own; ids follow the positions' order.
+    EXPECT_EQ(a.weld_count, 5u);
+    EXPECT_EQ(a.weld, (std::vector<uint32_t>{0, 2, 3, 1, 0, 4}));
 }
 
 TEST(FaceAdjacency, InconsistentWindingStillAdjacent) {

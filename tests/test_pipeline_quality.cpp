@@ -96,6 +96,49 @@ TEST_F(QualityJob, ExposureGainsMakeBothSidesOfASeamAgree) {
     EXPECT_GT(off.wrong, off.checked / 2);  // the front camera's 0.7 red alone puts most texels off
 }
 
+// Seam levelling (opt-in) on the finely meshed wall of lampPostScene (no
+// post), per-face selection (many charts, many seams), photos alternately
+// darkened and brightened by 20% and no exposure stage: the levelled atlas
+// agrees better across seams by the job's own measure, and is much nearer
+// the analytic colours.
+TEST_F(QualityJob, SeamLevellingWithoutExposureReducesTheSeamDifference) {
+    test::TempDir tmp;
+    test::SyntheticScene scene = test::lampPostScene();
+    scene.occluders.clear();
+    test::writeSceneDir(scene, tmp.path());
+    for (size_t i = 0; i < scene.photo_names.size(); ++i) {
+        const fs::path file = tmp.path() / "images" / scene.photo_names[i];
+        const Photo photo = loadPhoto(file);
+        const double gain = i % 2 ? 1.2 : 0.8;
+        std::vector<uint8_t> rgb(static_cast<size_t>(photo.width) * photo.height * 3);
+        for (size_t p = 0; p < rgb.size() / 3; ++p)
+            for (int c = 0; c < 3; ++c)
+                rgb[3 * p + c] = static_cast<uint8_t>(std::clamp(std::floor(photo.rgba8[4 * p + c] * gain + 0.5), 0.0, 255.0));
+        writeImageFile(file, photo.width, photo.height, 3, 8, rgb.data());
+    }
+    TextureJobOptions o;
+    o.scene.scene_dir = tmp.path();
+    o.mesh = tmp.path() / "mesh.ply";
+    o.exposure = false;
+    o.mrf = false;
+    NoProgress quiet;
+    o.output = tmp.path() / "off.glb";
+    runTextureJob(ctx(), o, quiet);
+    const test::TexelCheck off = test::checkTexels(readTexturedModel(o.output));
+    o.seam_levelling = true;
+    o.output = tmp.path() / "on.glb";
+    const TextureJobReport r = runTextureJob(ctx(), o, quiet);
+    const test::TexelCheck on = test::checkTexels(readTexturedModel(o.output));
+    const SeamLevellingReport& sl = r.quality.seam_levelling;
+    SCOPED_TRACE(cat(sl.seam_edges, " seam edges; seam RMS ", sl.rms_before, " -> ", sl.rms_after_global, " -> ",
+                     sl.rms_after_local, "; PSNR ", off.psnr(), " -> ", on.psnr()));
+    EXPECT_TRUE(r.quality.seam_levelling_run);
+    EXPECT_GT(sl.seam_edges, 10u);
+    EXPECT_LT(sl.rms_after_local, sl.rms_before * 0.8);
+    // Measured 19.6 -> 23.5 dB: the charts move towards each other's colour.
+    EXPECT_GT(on.psnr(), off.psnr() + 2.0);
+}
+
 // (a) A dark lamp post stands in front of the wall in 2 of the 6 photos (the
 // two closest, which view selection prefers) and is not in the mesh. Photo
 // consistency drops those photos for the faces it covers, and the ring around

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "pipeline/texture_job.h"
 #include "pipeline/texture_report.h"
+#include "texturing/texel_sampler.h"
 #include "progress_line.h"
 #include "vk/context.h"
 
@@ -57,7 +58,10 @@ int runTexture(const ArgList& argv) {
                {"no-consistency", "", "keep photos whose colour of a face disagrees with the others (occluders)"},
                {"no-exposure", "", "no per-photo exposure / white-balance gains"},
                {"no-mrf", "", "per-face best photo instead of the MRF view selection (neighbours prefer one photo)"},
-               {"no-seam-levelling", "", "no colour levelling across seams (global offsets and local blend)"},
+               {"silhouette-guard", "PX",
+                "texels whose photo footprint has background within PX pixels come from another photo (default 2)"},
+               {"no-silhouette-guard", "", "background next to a sample does not matter"},
+               {"seam-levelling", "", "level colours across seams (experimental: lowers PSNR on the synthetic scenes)"},
                {"no-seam-blend", "", "seam levelling without its local blend along seams"},
                {"smoothness", "W", "MRF: cost of a seam between two faces, in data-cost units (default 0.03)"},
                {"data-term", "area|gmi", "view selection: visible area x cos (default) or gradient integral x cos^2"},
@@ -91,7 +95,11 @@ int runTexture(const ArgList& argv) {
     options.photo_consistency = !args.flag("no-consistency");
     options.exposure = !args.flag("no-exposure");
     options.mrf = !args.flag("no-mrf");
-    options.seam_levelling = !args.flag("no-seam-levelling");
+    options.seam_levelling = args.flag("seam-levelling");
+    options.silhouette_px = intOption(args, "silhouette-guard", options.silhouette_px);
+    if (options.silhouette_px < 0 || options.silhouette_px > kMaxSilhouettePx)
+        throw UsageError(cat("--silhouette-guard expects 0 .. ", kMaxSilhouettePx, " pixels, got ", options.silhouette_px));
+    if (args.flag("no-silhouette-guard")) options.silhouette_px = -1;
     options.seam_blend = !args.flag("no-seam-blend");
     options.mrf_smoothness = args.number("smoothness", options.mrf_smoothness);
     if (!(options.mrf_smoothness >= 0.0) || !(options.mrf_smoothness < 1e6))

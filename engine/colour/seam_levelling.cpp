@@ -4,6 +4,7 @@
 #include "colour/seam_levelling.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "texel_sample_shared.h"
 #include "texturing/atlas_fill.h"
 
@@ -19,6 +21,10 @@ namespace vktex {
 namespace {
 
 constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
 constexpr int kMaxPointsPerEdge = 64;
 constexpr double kGauge = 1e-4;         // pulls offsets no seam constrains to zero
 constexpr size_t kMedianReach = 2;      // local blend: median over a point and 2 neighbours each way
@@ -54,6 +60,8 @@ void checkInput(const Mesh& mesh, const FaceAdjacency& adjacency, const ChartSet
     if (!(o.smoothness > 0.0 && std::isfinite(o.smoothness)))
         throw Error(cat("seam levelling: smoothness is ", o.smoothness, "; expected a finite value > 0"));
     if (o.band < 0 || o.band > 1024) throw Error(cat("seam levelling: band is ", o.band, "; expected 0 .. 1024 texels"));
+    if (!(o.max_crease_degrees >= 0.0 && o.max_crease_degrees <= 90.0))
+        throw Error(cat("seam levelling: max_crease_degrees is ", o.max_crease_degrees, "; expected 0 .. 90"));
     if (!(o.max_difference > 0.0)) throw Error(cat("seam levelling: max_difference is ", o.max_difference, "; expected > 0"));
     for (size_t f = 0; f < faces; ++f) {
         const uint32_t c = charts.chart_of_face[f];
@@ -113,12 +121,19 @@ struct SeamEdge {
 // neighbour) order. Faces with repeated welded corners have no proper edges
 // and are skipped.
 std::vector<SeamEdge> seamEdges(const Mesh& mesh, const FaceAdjacency& adjacency, const ChartSet& charts,
-                                const AtlasRaster& raster) {
+                                const AtlasRaster& raster, double min_cos, SeamLevellingReport& report) {
     auto welds = [&](uint32_t f) {
         const glm::uvec3& v = mesh.faces[f];
         return std::array<uint32_t, 3>{adjacency.weld[v[0]], adjacency.weld[v[1]], adjacency.weld[v[2]]};
     };
     auto proper = [](const std::array<uint32_t, 3>& w) { return w[0] != w[1] && w[1] != w[2] && w[0] != w[2]; };
+    std::vector<glm::dvec3> normals(mesh.faces.size(), glm::dvec3(0.0));
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+        const glm::uvec3& v = mesh.faces[f];
+        const glm::dvec3 n = glm::cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]);
+        const double len = glm::length(n);
+        if (len > 0) normals[f] = n / len;
+    }
     std::vector<SeamEdge> out;
     for (uint32_t f = 0; f < mesh.faces.size(); ++f) {
         if (!inAtlas(charts, raster, f)) continue;
@@ -133,6 +148,15 @@ std::vector<SeamEdge> seamEdges(const Mesh& mesh, const FaceAdjacency& adjacency
                 for (int j = 0; j < 3; ++j)
                     if (wf[i] == wg[j]) shared_f[n] = i, shared_g[n] = j, ++n;
             if (n != 2) continue;  // a duplicate face (3 shared corners)
+            // A crease (a window reveal, a pilaster's side) is where colour
+            // really changes: another surface, other shading. Only seams
+            // across a smooth surface are levelled. Either winding.
+            const glm::uvec3& vf = mesh.faces[f];
+            report.seam_length += glm::length(mesh.positions[vf[shared_f[1]]] - mesh.positions[vf[shared_f[0]]]);
+            if (std::abs(glm::dot(normals[f], normals[g])) < min_cos) {
+                ++report.crease_edges;
+                continue;
+            }
             SeamEdge e;
             e.side[0] = {f, shared_f[0], shared_f[1], 3 - shared_f[0] - shared_f[1]};
             e.side[1] = {g, shared_g[0], shared_g[1], 3 - shared_g[0] - shared_g[1]};
@@ -482,29 +506,32 @@ void levelSeams(const Mesh& mesh, const FaceAdjacency& adjacency, const ChartSet
                 std::vector<std::vector<uint32_t>>& page_texels, const SeamLevellingOptions& options,
                 SeamLevellingReport* report_out) {
     checkInput(mesh, adjacency, charts, raster, page_texels, options);
+    const auto t0 = std::chrono::steady_clock::now();
     SeamLevellingReport report;
     const ChartVertices nodes = chartVertices(mesh, adjacency, charts, raster);
     report.chart_vertices = nodes.count;
-    const std::vector<SeamEdge> edges = seamEdges(mesh, adjacency, charts, raster);
+    const std::vector<SeamEdge> edges = seamEdges(mesh, adjacency, charts, raster,
+                                                  std::cos(options.max_crease_degrees * 3.14159265358979323846 / 180.0),
+                                                  report);
     report.seam_edges = edges.size();
-    for (const SeamEdge& e : edges) {
-        const glm::uvec3& v = mesh.faces[e.side[0].face];
-        report.seam_length += glm::length(mesh.positions[v[e.side[0].corner_b]] - mesh.positions[v[e.side[0].corner_a]]);
-    }
     const std::vector<SeamPoint> points =
         seamPoints(charts, raster, page_texels, edges, options.max_difference, report.outlier_points);
     report.seam_points = points.size();
     report.rms_before = seamRms(points, page_texels);
     report.rms_after_global = report.rms_before;
+    log::debug(cat("seam levelling: ", edges.size(), " seam edges, ", points.size(), " points, ", msSince(t0), " ms"));
     if (options.global && !points.empty()) {
         const std::vector<glm::dvec3> offsets = globalOffsets(mesh, nodes, edges, points, page_texels, options, report);
+        log::debug(cat("seam levelling: offsets of ", nodes.count, " chart vertices solved, ", msSince(t0), " ms"));
         report.texels_global = applyOffsets(nodes, raster, offsets, page_texels);
         report.rms_after_global = seamRms(points, page_texels);
+        log::debug(cat("seam levelling: offsets applied, ", msSince(t0), " ms"));
     }
     report.rms_after_local = report.rms_after_global;
     if (options.local && !points.empty()) {
         report.texels_local = localBlend(charts, raster, points, options.band, page_texels);
         report.rms_after_local = seamRms(points, page_texels);
+        log::debug(cat("seam levelling: local blend done, ", msSince(t0), " ms"));
     }
     if (report_out) *report_out = report;
 }

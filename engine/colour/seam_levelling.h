@@ -6,6 +6,9 @@
 // reflectance, a shadow that moved): that is what this removes. Two steps,
 // after Waechter et al. 2014 (section 5):
 //
+// Only seams across a smooth surface are levelled: at a crease sharper than
+// max_crease_degrees (a window reveal, a pilaster's side, a roof edge) the
+// colour really changes (another surface, other shading).
 //  1. Global levelling. Every chart vertex (a welded mesh vertex as it occurs
 //     in one chart) gets an RGB offset g, the least-squares solution of
 //        sum over seam vertex pairs   (c_A + g_A - c_B - g_B)^2
@@ -49,11 +52,15 @@ struct SeamLevellingOptions {
     double smoothness = 1.0;     // weight of the chart-edge term against a seam pair's
     int band = 8;                // step 2's reach, texels (>= 0)
     double max_difference = 40;  // 8-bit levels; a point with a larger difference is left out
+    // Seams across a crease sharper than this (angle between the two faces'
+    // normals, either winding) are not levelled: colour really changes there.
+    double max_crease_degrees = 20;
 };
 
 struct SeamLevellingReport {
-    size_t seam_edges = 0;        // mesh edges between two charts (face pairs)
-    double seam_length = 0;       // their total length, mesh units
+    size_t seam_edges = 0;        // mesh edges between two charts (face pairs), smooth enough to level
+    size_t crease_edges = 0;      // seam edges left alone: creases (max_crease_degrees)
+    double seam_length = 0;       // length of all seams between charts (creases too), mesh units
     size_t seam_points = 0;       // paired sample points along them (used)
     size_t outlier_points = 0;    // paired points left out (max_difference)
     size_t seam_pairs = 0;        // (vertex, chart, chart) constraints of step 1

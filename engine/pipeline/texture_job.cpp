@@ -264,6 +264,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.affine = report.affine_transfer;
         sampler_options.depth_tolerance_px = options.depth_tolerance_px;
         sampler_options.photo_gains = quality.gains;
+        sampler_options.silhouette_px = options.silhouette_px;
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
         GpuRasterizer rasterizer(context, raster_mesh);
         vk::GpuTimer timer(context, 512);

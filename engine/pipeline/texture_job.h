@@ -62,11 +62,20 @@ struct TextureJobOptions {
     //    same photo (zbuffer and raycast; the per-face methods keep their own rule);
     //  - seam levelling (colour/seam_levelling.h): per-vertex colour offsets
     //    that make both sides of every seam agree, then a local blend along
-    //    seams (every method: it works on the sampled atlas).
+    //    seams (every method: it works on the sampled atlas). OFF by default:
+    //    measured 2026-12-14 it costs 3.5 dB on stone (39.26 -> 35.75) and,
+    //    before creases were excluded, 8.6 dB on facade: on photos without
+    //    colour offsets what it measures across seams is texel-scale content,
+    //    and it paints that into the charts. Opt in with --seam-levelling.
     bool photo_consistency = true;
     bool exposure = true;
     bool mrf = true;
-    bool seam_levelling = true;
+    bool seam_levelling = false;
+    // The silhouette guard of texel sampling (texturing/texel_sampler.h):
+    // samples with background within this many pixels are taken from
+    // another photo where one sees the point away from its silhouette.
+    // Negative: off.
+    int silhouette_px = 2;
     bool seam_blend = true;
     // Seam cost in units of the per-face normalised data cost. Measured
     // 2026-12-14 against no MRF: stone (dense, ideal photos; fast

@@ -94,6 +94,7 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.key("run").value(q.seam_levelling_run);
     j.key("seam_edges").value(u(sl.seam_edges));
     j.key("seam_length").value(sl.seam_length);
+    j.key("crease_edges").value(u(sl.crease_edges));
     j.key("seam_points").value(u(sl.seam_points));
     j.key("vertex_pairs").value(u(sl.seam_pairs));
     j.key("outlier_points").value(u(sl.outlier_points));

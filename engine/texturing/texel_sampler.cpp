@@ -100,6 +100,9 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
     if (!(options.depth_tolerance_px >= 0.0) || !std::isfinite(options.depth_tolerance_px))
         throw Error(cat("texel sampling: the depth tolerance must be a finite number of pixels >= 0, got ",
                         options.depth_tolerance_px));
+    if (options.silhouette_px > kMaxSilhouettePx)
+        throw Error(cat("texel sampling: the silhouette guard reaches ", options.silhouette_px,
+                        " pixels; expected at most ", kMaxSilhouettePx, " (or negative: off)"));
     for (size_t p = 0; p < options.photo_gains.size(); ++p)
         for (int c = 0; c < 3; ++c)
             if (!(options.photo_gains[p][c] > 0.0f) || !std::isfinite(options.photo_gains[p][c]))
@@ -319,7 +322,9 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
         photo_index < s.options.photo_gains.size() ? s.options.photo_gains[photo_index] : glm::vec3(1.0f);
     params.gain = glm::vec4(gain, 1.0f);
     params.flags = (s.options.depth_test ? 0u : shader::kTexelFlagNoDepthTest) |
-                   (s.options.affine ? shader::kTexelFlagAffine : 0u);
+                   (s.options.affine ? shader::kTexelFlagAffine : 0u) |
+                   (s.options.silhouette_px >= 0 ? shader::kTexelFlagSilhouetteGuard : 0u);
+    params.silhouette_px = std::max(0, s.options.silhouette_px);
     std::memcpy(s.params.mapped(), &params, sizeof(params));
     s.params.flush();
     s.current_photo = photo_index;

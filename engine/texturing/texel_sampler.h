@@ -48,10 +48,17 @@ struct TexelSamplerOptions {
     // footprint at depth z is z / f): a point counts as seen when it lies at
     // most this far behind the nearest surface in the buffer.
     double depth_tolerance_px = 2.0;
+    // The silhouette guard (shaders/texel_sample_shared.h step 3): a sample
+    // with background within this many ideal pixels beyond its 4 x 4 window
+    // is only lenient, so another photo that sees the point away from its
+    // silhouette wins. Negative: off (background pixels do not matter).
+    int silhouette_px = 2;
     // Per photo index, the exposure gain applied to its samples (colour
     // adjustment, selection/exposure_gains.h); photos beyond the list get 1.
     std::vector<glm::vec3> photo_gains;
 };
+
+inline constexpr int kMaxSilhouettePx = 16;
 
 class GpuTexelSampler {
 public:
