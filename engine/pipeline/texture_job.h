@@ -2,7 +2,8 @@
 //   scene I/O -> visibility + statistics (pass 1 over the photos) -> view
 //   selection -> charts -> atlas packing and atlas raster -> texel sampling
 //   (pass 2 over the photos: visibility buffer again, then every texel from
-//   the best photo that sees it) -> hole fill and gutters -> output file.
+//   the best photo that sees it) -> colour adjustment (seam levelling, opt-in)
+//   -> hole fill and gutters -> output file.
 // Photos are streamed in both passes (at most two decoded at a time: the
 // current one and the next, decoded ahead on a worker thread).
 #pragma once
