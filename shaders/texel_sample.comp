@@ -18,6 +18,7 @@ layout(std430, binding = kTexelBindingKeys) readonly buffer Keys { uint64_t keys
 layout(std430, binding = kTexelBindingPhoto) readonly buffer Photo { uint photo[]; };
 layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
+layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
 
@@ -64,7 +65,8 @@ void main() {
     if (rank == kNotCandidate) return;
     const uint current = texels[index];
     const uint current_code = current >> 24u;
-    if (texelCode(true, rank) <= current_code) return;  // cannot improve
+    const bool blend = (params.flags & kTexelFlagBlend) != 0u;
+    if (!blend && texelCode(true, rank) <= current_code) return;  // cannot improve
 
     const TexelFaceGpu f = faces[face];
     precise vec3 world = f.p0.xyz + f.pu.xyz * (float(tx) + 0.5f) + f.pv.xyz * (float(ty) + 0.5f);
@@ -73,6 +75,7 @@ void main() {
 
     uint code = 0u;  // 0: not seen here
     vec3 colour = vec3(0.0f);
+    float weight = 0.0f;  // blend mode
     bool decided_elsewhere = false;
     if (cam.z > params.near_plane) {
         const vec2 normalized = cameraToNormalized(cam);
@@ -124,13 +127,29 @@ void main() {
                 colour = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
                               bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
                 code = texelCode(strict, rank);
+                if (blend && strict) {
+                    const vec3 n = cross(f.pu.xyz, f.pv.xyz);
+                    const float area = length(n);  // world area of one texel
+                    if (area > 0.0f) {
+                        const vec3 n_cam = vec3(dot(params.rotation0.xyz, n), dot(params.rotation1.xyz, n),
+                                                dot(params.rotation2.xyz, n)) / area;
+                        const float c = abs(dot(n_cam, normalize(cam)));
+                        const float res = min(1.0f, params.ideal_projection.x * sqrt(area) / cam.z);
+                        const float edge = min(min(pos.x, pos.y), min(float(params.photo_width) - pos.x,
+                                                                      float(params.photo_height) - pos.y));
+                        const float border = clamp(edge / kBlendBorderPx, 0.0f, 1.0f);
+                        weight = c * c * res * res * border;
+                    }
+                }
             }
         }
     }
     if (decided_elsewhere) return;
+    precise vec3 adjusted = colour * params.gain.xyz;
+    const uvec3 c8 = uvec3(clamp(floor(adjusted + 0.5f), vec3(0.0f), vec3(255.0f)));
+    const uint w8 = uint(floor(weight * kBlendWeightScale + 0.5f));
+    if (w8 > 0u) accum[index] += uvec4(c8 * w8, w8);
     if (code > current_code) {
-        precise vec3 adjusted = colour * params.gain.xyz;
-        const uvec3 c8 = uvec3(clamp(floor(adjusted + 0.5f), vec3(0.0f), vec3(255.0f)));
         texels[index] = c8.x | (c8.y << 8u) | (c8.z << 16u) | (code << 24u);
     } else if (current_code == kTexelFree) {
         texels[index] = kTexelUnsampled << 24u;

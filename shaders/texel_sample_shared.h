@@ -49,7 +49,8 @@ VKTEX_CONST(uint, kTexelBindingKeys, 5);    // uint64_t keys[]: the band, band_r
 VKTEX_CONST(uint, kTexelBindingPhoto, 6);   // uint photo[]: packed RGBA8, alpha 0 = masked
 VKTEX_CONST(uint, kTexelBindingParams, 7);  // TexelPhotoParams (one)
 VKTEX_CONST(uint, kTexelBindingAffine, 8);  // TexelAffineGpu[] per mesh face (kTexelFlagAffine; else a stub)
-VKTEX_CONST(uint, kTexelBindingCount, 9);
+VKTEX_CONST(uint, kTexelBindingAccum, 9);   // uvec4 accum[] per page texel (kTexelFlagBlend; else a stub)
+VKTEX_CONST(uint, kTexelBindingCount, 10);
 
 // TexelPhotoParams::flags.
 // Per-face visibility methods (vertex, threshold) decide a face as a whole and
@@ -64,6 +65,17 @@ VKTEX_CONST(uint, kTexelFlagNoDepthTest, 1u);
 VKTEX_CONST(uint, kTexelFlagAffine, 2u);
 // The silhouette guard (see step 3 above).
 VKTEX_CONST(uint, kTexelFlagSilhouetteGuard, 4u);
+// Blend mode: besides the best sample (kept as the fallback), every strict
+// sample of every candidate photo adds weight * colour to accum[texel]
+// (xyz: weighted 8-bit colour sums, w: weight sum), integers, so the sums do
+// not depend on the order of photos or threads. weight = round(256 * cos^2 *
+// res^2 * border): cos of the viewing angle to the face normal, res = photo
+// pixels per texel side (frontal, capped at 1), border = distance to the
+// photo's edge / kBlendBorderPx (capped at 1). The host resolves
+// accum.xyz / accum.w per texel.
+VKTEX_CONST(uint, kTexelFlagBlend, 8u);
+VKTEX_CONST(float, kBlendBorderPx, 32.0f);
+VKTEX_CONST(float, kBlendWeightScale, 256.0f);
 
 // Ranks: 0 = the face's chart photo, 1.. the fallbacks in order.
 VKTEX_CONST(uint, kNotCandidate, 255u);

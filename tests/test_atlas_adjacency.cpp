@@ -245,3 +245,25 @@ TEST(FaceAdjacency, FacadeScene) {
         }
     }
 }
+
+TEST(FaceAdjacency, FacesNearOpenEdgesByRings) {
+    // A 4 x 4 grid of quads, two triangles each: its 16 border edges belong
+    // to 14 triangles (two corner quads have one triangle with two open edges).
+    Mesh m;
+    for (int y = 0; y <= 4; ++y)
+        for (int x = 0; x <= 4; ++x) m.positions.push_back({double(x), double(y), 0.0});
+    auto v = [](int x, int y) { return uint32_t(y * 5 + x); };
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+            m.faces.push_back({v(x, y), v(x + 1, y), v(x + 1, y + 1)});
+            m.faces.push_back({v(x, y), v(x + 1, y + 1), v(x, y + 1)});
+        }
+    const FaceAdjacency a = buildFaceAdjacency(m);
+    auto count = [](const std::vector<uint8_t>& flags) { return std::count(flags.begin(), flags.end(), 1); };
+    const std::vector<uint8_t> border = facesNearOpenEdges(m, a, 0);
+    EXPECT_EQ(count(border), 14);
+    for (int k : {0, 1}) EXPECT_EQ(border[size_t(2 * (1 * 4 + 1) + k)], 0) << "inner quad (1, 1)";
+    EXPECT_EQ(border[0], 1);  // quad (0, 0), bottom edge
+    EXPECT_EQ(count(facesNearOpenEdges(m, a, 8)), 32);
+    EXPECT_GT(count(facesNearOpenEdges(m, a, 1)), 14);
+}

@@ -96,6 +96,134 @@ TEST_F(QualityJob, ExposureGainsMakeBothSidesOfASeamAgree) {
     EXPECT_GT(off.wrong, off.checked / 2);  // the front camera's 0.7 red alone puts most texels off
 }
 
+// Lens blur: a 5 x 5 box filter over each photo of the scene in `dir`.
+void blurPhotos(const fs::path& dir, const test::SyntheticScene& scene) {
+    for (const std::string& name : scene.photo_names) {
+        const fs::path file = dir / "images" / name;
+        const Photo photo = loadPhoto(file);
+        std::vector<uint8_t> rgb(static_cast<size_t>(photo.width) * photo.height * 3);
+        for (int y = 0; y < photo.height; ++y)
+            for (int x = 0; x < photo.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    int sum = 0, n = 0;
+                    for (int dy = -2; dy <= 2; ++dy)
+                        for (int dx = -2; dx <= 2; ++dx) {
+                            const int sx = std::clamp(x + dx, 0, photo.width - 1), sy = std::clamp(y + dy, 0, photo.height - 1);
+                            sum += photo.rgba8[4 * (static_cast<size_t>(sy) * photo.width + sx) + c];
+                            ++n;
+                        }
+                    rgb[3 * (static_cast<size_t>(y) * photo.width + x) + c] = static_cast<uint8_t>((sum + n / 2) / n);
+                }
+        writeImageFile(file, photo.width, photo.height, 3, 8, rgb.data());
+    }
+}
+
+// The silhouette guard: the low, frontal photo (the panel's best view) sees
+// the panel's top edge against the black background, and its blurred pixels
+// there mix black in; the high photo sees the same edge against the floor.
+// With the guard the top strip comes from the high photo (the panel's faces
+// keep it as a fallback although the low photo sees them whole: they touch
+// the mesh's border); without it, it is darkened (every channel below 85 %
+// of the analytic colour). Measured: 0 darkened texels with it, 270 of 632
+// without.
+TEST_F(QualityJob, TheSilhouetteGuardKeepsBackgroundOffAnEdge) {
+    test::TempDir tmp;
+    const test::SyntheticScene scene = test::panelOnFloorScene();
+    test::writeSceneDir(scene, tmp.path());
+    blurPhotos(tmp.path(), scene);
+    auto darkenedTopTexels = [&](int silhouette_px, size_t& strip) {
+        TextureJobOptions o;
+        o.scene.scene_dir = tmp.path();
+        o.mesh = tmp.path() / "mesh.ply";
+        o.output = tmp.path() / cat("guard", silhouette_px, ".glb");
+        o.silhouette_px = silhouette_px;
+        NoProgress quiet;
+        runTextureJob(ctx(), o, quiet);
+        size_t dark = 0;
+        strip = 0;
+        test::visitTexels(readTexturedModel(o.output), [&](const glm::dvec3& w, double footprint, const uint8_t* rgb) {
+            const bool top = std::abs(w.y) < 1e-4 && w.z > test::kPanelHeight - 4 * footprint;
+            if (!top || test::checkerEdgeDistance(w) < 3 * footprint) return;
+            ++strip;
+            const glm::vec3 want = test::checkerAlbedo(w) * 255.0f;
+            bool darker = true;
+            for (int c = 0; c < 3; ++c) darker = darker && float(rgb[c]) < 0.85f * want[c];
+            dark += darker;
+        }, 0.0);
+        return dark;
+    };
+    size_t strip_on = 0, strip_off = 0;
+    const size_t on = darkenedTopTexels(2, strip_on), off = darkenedTopTexels(-1, strip_off);
+    SCOPED_TRACE(cat("darkened top-strip texels: ", on, " of ", strip_on, " with the guard, ", off, " of ", strip_off,
+                     " without"));
+    EXPECT_GT(strip_on, 200u);
+    EXPECT_GT(off, strip_off / 10);
+    EXPECT_LE(on, off / 4);
+}
+
+// lampPostScene without its post, photos alternately darkened and
+// brightened by 20 % (so neighbouring charts disagree).
+void writeAlternatingBrightnessWall(const fs::path& dir) {
+    test::SyntheticScene scene = test::lampPostScene();
+    scene.occluders.clear();
+    test::writeSceneDir(scene, dir);
+    for (size_t i = 0; i < scene.photo_names.size(); ++i) {
+        const fs::path file = dir / "images" / scene.photo_names[i];
+        const Photo photo = loadPhoto(file);
+        const double gain = i % 2 ? 1.2 : 0.8;
+        std::vector<uint8_t> rgb(static_cast<size_t>(photo.width) * photo.height * 3);
+        for (size_t p = 0; p < rgb.size() / 3; ++p)
+            for (int c = 0; c < 3; ++c)
+                rgb[3 * p + c] =
+                    static_cast<uint8_t>(std::clamp(std::floor(photo.rgba8[4 * p + c] * gain + 0.5), 0.0, 255.0));
+        writeImageFile(file, photo.width, photo.height, 3, 8, rgb.data());
+    }
+}
+
+// Blend mode on the same wall, no exposure stage: every texel mixes the
+// photos that see it, so the dark and bright photos cancel and the atlas is
+// nearer the analytic colours than the mosaic, whose charts each carry one
+// photo's gain. On the ideal photos of wallWithColumnScene blending keeps
+// the texels right, the strip the column hides in the front photo included.
+TEST_F(QualityJob, BlendAveragesThePhotosThatSeeATexel) {
+    test::TempDir tmp;
+    writeAlternatingBrightnessWall(tmp.path());
+    TextureJobOptions o;
+    o.scene.scene_dir = tmp.path();
+    o.mesh = tmp.path() / "mesh.ply";
+    o.exposure = false;
+    NoProgress quiet;
+    o.output = tmp.path() / "mosaic.glb";
+    runTextureJob(ctx(), o, quiet);
+    const test::TexelCheck mosaic = test::checkTexels(readTexturedModel(o.output));
+    o.blend = true;
+    o.output = tmp.path() / "blend.glb";
+    EXPECT_TRUE(runTextureJob(ctx(), o, quiet).blend);
+    const test::TexelCheck blend = test::checkTexels(readTexturedModel(o.output));
+    SCOPED_TRACE(cat("PSNR mosaic ", mosaic.psnr(), ", blend ", blend.psnr()));
+    // Measured 19.61 -> 20.25 dB: the weights favour the best one or two
+    // photos of a texel, so the gains only partly cancel.
+    EXPECT_GT(blend.psnr(), mosaic.psnr() + 0.3);
+
+    test::TempDir ideal;
+    test::writeSceneDir(test::wallWithColumnScene(), ideal.path());
+    TextureJobOptions w;
+    w.scene.scene_dir = ideal.path();
+    w.mesh = ideal.path() / "mesh.ply";
+    w.output = ideal.path() / "blend.glb";
+    w.blend = true;
+    runTextureJob(ctx(), w, quiet);
+    const test::TexelCheck check = test::checkTexels(readTexturedModel(w.output));
+    SCOPED_TRACE(cat("ideal photos: ", check.wrong, " of ", check.checked, " wrong, strip ", check.hidden_wrong, "/",
+                     check.hidden_checked));
+    EXPECT_LE(check.wrong, check.checked / 200);
+    EXPECT_GT(check.hidden_checked, 1000u);
+    EXPECT_LE(check.hidden_wrong, check.hidden_checked / 200);
+    // Blend needs the rectified transfer.
+    w.affine_transfer = true;
+    EXPECT_THROW(runTextureJob(ctx(), w, quiet), Error);
+}
+
 // Seam levelling (opt-in) on the finely meshed wall of lampPostScene (no
 // post), per-face selection (many charts, many seams), photos alternately
 // darkened and brightened by 20% and no exposure stage: the levelled atlas
@@ -103,19 +231,7 @@ TEST_F(QualityJob, ExposureGainsMakeBothSidesOfASeamAgree) {
 // the analytic colours.
 TEST_F(QualityJob, SeamLevellingWithoutExposureReducesTheSeamDifference) {
     test::TempDir tmp;
-    test::SyntheticScene scene = test::lampPostScene();
-    scene.occluders.clear();
-    test::writeSceneDir(scene, tmp.path());
-    for (size_t i = 0; i < scene.photo_names.size(); ++i) {
-        const fs::path file = tmp.path() / "images" / scene.photo_names[i];
-        const Photo photo = loadPhoto(file);
-        const double gain = i % 2 ? 1.2 : 0.8;
-        std::vector<uint8_t> rgb(static_cast<size_t>(photo.width) * photo.height * 3);
-        for (size_t p = 0; p < rgb.size() / 3; ++p)
-            for (int c = 0; c < 3; ++c)
-                rgb[3 * p + c] = static_cast<uint8_t>(std::clamp(std::floor(photo.rgba8[4 * p + c] * gain + 0.5), 0.0, 255.0));
-        writeImageFile(file, photo.width, photo.height, 3, 8, rgb.data());
-    }
+    writeAlternatingBrightnessWall(tmp.path());
     TextureJobOptions o;
     o.scene.scene_dir = tmp.path();
     o.mesh = tmp.path() / "mesh.ply";

@@ -152,4 +152,45 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
     return out;
 }
 
+std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& adjacency, int rings) {
+    const size_t faces = mesh.faces.size();
+    if (adjacency.offsets.size() != faces + 1 || adjacency.weld.size() != mesh.positions.size())
+        throw Error(cat("faces near open edges: the adjacency is for ", adjacency.offsets.size() - 1,
+                        " faces; the mesh has ", faces));
+    std::vector<uint8_t> near(faces, 0);
+    std::vector<uint32_t> frontier;
+    for (uint32_t f = 0; f < faces; ++f) {
+        const glm::uvec3& v = mesh.faces[f];
+        for (int c = 0; c < 3 && !near[f]; ++c) {
+            const uint32_t a = adjacency.weld[v[c]], b = adjacency.weld[v[(c + 1) % 3]];
+            if (a == b) continue;
+            bool shared = false;
+            for (uint32_t g : adjacency.of(f)) {
+                int hits = 0;
+                for (int k = 0; k < 3; ++k) {
+                    const uint32_t w = adjacency.weld[mesh.faces[g][k]];
+                    hits += (w == a) + (w == b);
+                }
+                if (hits >= 2) {
+                    shared = true;
+                    break;
+                }
+            }
+            if (!shared) near[f] = 1;
+        }
+        if (near[f]) frontier.push_back(f);
+    }
+    for (int r = 0; r < rings && !frontier.empty(); ++r) {
+        std::vector<uint32_t> next;
+        for (uint32_t f : frontier)
+            for (uint32_t g : adjacency.of(f))
+                if (!near[g]) {
+                    near[g] = 1;
+                    next.push_back(g);
+                }
+        frontier = std::move(next);
+    }
+    return near;
+}
+
 }  // namespace vktex

@@ -37,4 +37,9 @@ struct FaceAdjacency {
 // range or a position is not finite (never for a mesh from loadMesh).
 FaceAdjacency buildFaceAdjacency(const Mesh& mesh);
 
+// Per face, 1 for faces with an open edge (an edge no other face shares: a
+// border of the mesh) and for the faces within `rings` steps of one over the
+// adjacency, else 0. `adjacency` must come from buildFaceAdjacency(mesh).
+std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& adjacency, int rings);
+
 }  // namespace vktex

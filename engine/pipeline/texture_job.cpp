@@ -38,6 +38,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Rings of faces around a mesh border that keep their fallback photos for the
+// silhouette guard (faces of a dense mesh are a pixel or two across).
+constexpr int kSilhouetteRings = 2;
+
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Current resident set, MB (for the per-stage debug lines).
@@ -72,10 +76,10 @@ private:
     Clock::time_point m_start = Clock::now();
 };
 
-// Largest square page side the device can sample into (4 bytes per texel in
+// Largest square page side the device can sample into (bytes_per_texel in
 // one storage buffer), rounded down to a multiple of kPageAlign.
-int devicePageSide(const vk::Context& context, int max_atlas) {
-    const double texels = static_cast<double>(context.limits().maxStorageBufferRange) / 4.0;
+int devicePageSide(const vk::Context& context, int max_atlas, int bytes_per_texel) {
+    const double texels = static_cast<double>(context.limits().maxStorageBufferRange) / bytes_per_texel;
     int side = static_cast<int>(std::floor(std::sqrt(texels)));
     side -= side % kPageAlign;
     return std::min(max_atlas, side);
@@ -122,6 +126,9 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     report.device = context.info().name;
     report.visibility_method = visibilityMethodName(options.visibility);
     report.affine_transfer = options.affine_transfer.value_or(options.visibility == VisibilityMethod::Vertex);
+    if (options.blend && report.affine_transfer)
+        throw Error("--blend needs the rectified texel transfer (not --transfer affine, nor --visibility vertex's default)");
+    report.blend = options.blend;
     std::error_code ec;
     const std::filesystem::path out_dir = options.output.parent_path();
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
@@ -199,6 +206,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     StageClock select_clock(report, "view selection");
     ViewSelectionOptions select_options;
     select_options.term = options.data_term;
+    // The silhouette guard can only hand a texel to another photo if the
+    // face has one: faces near the mesh's borders keep their fallbacks.
+    if (options.silhouette_px >= 0)
+        select_options.keep_fallbacks = facesNearOpenEdges(mesh, adjacency, kSilhouetteRings);
     ViewSelection selection =
         selectViewsForMethod(options.visibility, vis_stats, mesh.faces.size(), scene.photos.size(), select_options);
     if (options.mrf && !isPerFaceMethod(options.visibility)) {
@@ -238,7 +249,8 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
 
     StageClock pack_clock(report, "atlas");
     PackOptions pack_options;
-    pack_options.page_side = devicePageSide(context, options.max_atlas);
+    pack_options.page_side =
+        devicePageSide(context, options.max_atlas, options.blend ? kBlendBytesPerTexel : kTexelBytes);
     pack_options.gutter = options.gutter;
     pack_options.flat_blocks = charts.unseen_faces;
     const AtlasLayout layout = packCharts(charts, pack_options);
@@ -265,6 +277,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.depth_tolerance_px = options.depth_tolerance_px;
         sampler_options.photo_gains = quality.gains;
         sampler_options.silhouette_px = options.silhouette_px;
+        sampler_options.blend = options.blend;
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
         GpuRasterizer rasterizer(context, raster_mesh);
         vk::GpuTimer timer(context, 512);

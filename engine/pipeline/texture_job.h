@@ -77,6 +77,9 @@ struct TextureJobOptions {
     // another photo where one sees the point away from its silhouette.
     // Negative: off.
     int silhouette_px = 2;
+    // Blend mode (texturing/texel_sampler.h): each texel the weighted mean of
+    // every candidate photo that strictly sees it, instead of a mosaic.
+    bool blend = false;
     bool seam_blend = true;
     // Seam cost in units of the per-face normalised data cost. Measured
     // 2026-12-14 against no MRF: stone (dense, ideal photos; fast
@@ -141,6 +144,7 @@ struct TextureJobReport {
     std::string device;
     std::string visibility_method;  // visibilityMethodName
     bool affine_transfer = false;
+    bool blend = false;
     std::vector<std::string> warnings;
 };
 

@@ -16,6 +16,7 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.key("device").value(r.device);
     j.key("visibility_method").value(r.visibility_method);
     j.key("texel_transfer").value(r.affine_transfer ? "affine" : "rectified");
+    j.key("texel_mode").value(r.blend ? "blend" : "mosaic");
     j.key("mesh").beginObject();
     j.key("faces").value(u(r.faces));
     j.key("vertices").value(u(r.vertices_in));
@@ -137,14 +138,20 @@ std::string textureReportSummary(const TextureJobReport& r) {
                   pages.c_str(), 100.0 * r.atlas_fill_ratio);
     s += line;
     const QualityReport& q = r.quality;
-    if (q.consistency_run || q.exposure_run || q.mrf_run || q.seam_levelling_run) {
+    if (q.consistency_run || q.exposure_run || q.mrf_run) {
         std::snprintf(line, sizeof line,
                       "quality: %zu (face, photo) pairs rejected as inconsistent; exposure log-RMS %.3f -> %.3f; "
-                      "MRF energy %.1f -> %.1f, seams %zu -> %zu; seam colour RMS %.1f -> %.1f -> %.1f levels "
-                      "(%zu seam edges, length %.4g)\n",
+                      "MRF energy %.1f -> %.1f, seams %zu -> %zu\n",
                       q.rejected_pairs, q.exposure_rms_before, q.exposure_rms_after, q.energy_before, q.energy_after,
-                      q.seams_before, q.seams_after, q.seam_levelling.rms_before, q.seam_levelling.rms_after_global,
-                      q.seam_levelling.rms_after_local, q.seam_levelling.seam_edges, q.seam_levelling.seam_length);
+                      q.seams_before, q.seams_after);
+        s += line;
+    }
+    if (q.seam_levelling_run) {
+        const SeamLevellingReport& sl = q.seam_levelling;
+        std::snprintf(line, sizeof line,
+                      "seam levelling: colour RMS across seams %.1f -> %.1f -> %.1f levels (%zu seam edges levelled, "
+                      "%zu creases left alone)\n",
+                      sl.rms_before, sl.rms_after_global, sl.rms_after_local, sl.seam_edges, sl.crease_edges);
         s += line;
     }
     std::string stages;

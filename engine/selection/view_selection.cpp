@@ -29,6 +29,9 @@ void checkSelectionInput(const std::vector<FaceViewStats>& stats, size_t face_co
     if (options.max_candidates < 1 || options.max_candidates > kMaxCandidatesLimit)
         throw Error(cat("view selection: max_candidates is ", options.max_candidates, "; expected 1 to ",
                         kMaxCandidatesLimit));
+    if (!options.keep_fallbacks.empty() && options.keep_fallbacks.size() != face_count)
+        throw Error(cat("view selection: keep_fallbacks has ", options.keep_fallbacks.size(), " entries for ",
+                        face_count, " faces"));
     if (std::isnan(options.fully_visible_fraction))
         throw Error("view selection: fully_visible_fraction is NaN; expected a fraction (0 to 1)");
     for (size_t i = 0; i < stats.size(); ++i) {
@@ -108,7 +111,9 @@ ViewSelection selectViews(const std::vector<FaceViewStats>& stats, size_t face_c
             const double hidden = area - double(chosen.visible_pixels);
             const bool fully_visible = chosen.visible_fraction >= options.fully_visible_fraction ||
                                        hidden <= kPixelCountNoise * std::sqrt(std::max(area, 0.0));
-            const size_t keep = fully_visible ? 1 : std::min<size_t>(options.max_candidates, candidates.size());
+            const bool forced = !options.keep_fallbacks.empty() && options.keep_fallbacks[face] != 0;
+            const size_t keep =
+                fully_visible && !forced ? 1 : std::min<size_t>(options.max_candidates, candidates.size());
             for (size_t k = 0; k < keep; ++k) {
                 out.photos.push_back(candidates[k].photo);
                 out.scores.push_back(float(candidates[k].score));

@@ -49,6 +49,10 @@ struct ViewSelectionOptions {
     // candidate: fallbacks are only needed where the chosen view is partly
     // occluded, and each candidate costs sampling work.
     float fully_visible_fraction = 0.98f;
+    // Per face (empty: none), 1 keeps every candidate even when the chosen
+    // photo sees all of the face: faces near a border of the mesh, where the
+    // texel sampler's silhouette guard may need another photo.
+    std::vector<uint8_t> keep_fallbacks;
 };
 
 // A face also counts as fully visible when its hidden area (projected_area -

@@ -64,7 +64,7 @@ struct GpuTexelSampler::Impl {
     vk::ComputePipeline pipeline;
     struct Page {
         int width = 0, height = 0;
-        vk::Buffer owner, texels, tiles;
+        vk::Buffer owner, texels, tiles, accum;
         vk::DescriptorSet set;
         // Per photo index, the tiles to sample.
         std::vector<std::vector<uint32_t>> tiles_of_photo;
@@ -100,6 +100,8 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
     if (!(options.depth_tolerance_px >= 0.0) || !std::isfinite(options.depth_tolerance_px))
         throw Error(cat("texel sampling: the depth tolerance must be a finite number of pixels >= 0, got ",
                         options.depth_tolerance_px));
+    if (options.blend && options.affine)
+        throw Error("texel sampling: blend mode needs the rectified transfer, not the affine one");
     if (options.silhouette_px > kMaxSilhouettePx)
         throw Error(cat("texel sampling: the silhouette guard reaches ", options.silhouette_px,
                         " pixels; expected at most ", kMaxSilhouettePx, " (or negative: off)"));
@@ -161,9 +163,10 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
         const VkDeviceSize bytes = VkDeviceSize(map.width) * VkDeviceSize(map.height) * sizeof(uint32_t);
         if (bytes == 0 || map.owner.size() != static_cast<size_t>(map.width) * map.height)
             throw Error(cat("texel sampler: atlas page ", k, " is empty or its owner map has the wrong size"));
-        if (bytes > range)
-            throw Error(cat("texel sampler: atlas page ", k, " (", map.width, "x", map.height, ") needs ", bytes,
-                            " bytes, more than this device's maxStorageBufferRange of ", range, " bytes"));
+        const VkDeviceSize largest = options.blend ? bytes / kTexelBytes * kBlendBytesPerTexel : bytes;
+        if (largest > range)
+            throw Error(cat("texel sampler: atlas page ", k, " (", map.width, "x", map.height, ") needs ", largest,
+                            " bytes in one buffer, more than this device's maxStorageBufferRange of ", range, " bytes"));
         // On a CPU device the pages live in mapped host memory: no staging
         // copies of tens of megabytes each way, and half the peak memory.
         const vk::MemoryKind kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
@@ -171,14 +174,19 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
             kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         page.owner = vk::Buffer(s.ctx, bytes, usage, kind, "atlas owner map");
         page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
+        const VkDeviceSize accum_bytes = options.blend ? largest : 16;
+        page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
         if (s.host_memory) {
             std::memcpy(page.owner.mapped(), map.owner.data(), bytes);
             page.owner.flush();
             std::memset(page.texels.mapped(), 0, bytes);
             page.texels.flush();
+            std::memset(page.accum.mapped(), 0, accum_bytes);
+            page.accum.flush();
         } else {
             vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
             vk::fill(s.ctx, page.texels, 0);
+            vk::fill(s.ctx, page.accum, 0);
         }
 
         // Which photos each tile needs: the union of its owners' candidates.
@@ -218,6 +226,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
         page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
         page.set.bindBuffer(shader::kTexelBindingParams, s.params);
         page.set.bindBuffer(shader::kTexelBindingAffine, s.affine);
+        page.set.bindBuffer(shader::kTexelBindingAccum, page.accum);
         s.pages.push_back(std::move(page));
     }
 }
@@ -323,7 +332,8 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     params.gain = glm::vec4(gain, 1.0f);
     params.flags = (s.options.depth_test ? 0u : shader::kTexelFlagNoDepthTest) |
                    (s.options.affine ? shader::kTexelFlagAffine : 0u) |
-                   (s.options.silhouette_px >= 0 ? shader::kTexelFlagSilhouetteGuard : 0u);
+                   (s.options.silhouette_px >= 0 ? shader::kTexelFlagSilhouetteGuard : 0u) |
+                   (s.options.blend ? shader::kTexelFlagBlend : 0u);
     params.silhouette_px = std::max(0, s.options.silhouette_px);
     std::memcpy(s.params.mapped(), &params, sizeof(params));
     s.params.flush();
@@ -375,13 +385,34 @@ std::vector<uint32_t> GpuTexelSampler::downloadPage(size_t page) const {
     if (page >= s.pages.size()) throw Error(cat("texel sampler: no atlas page ", page));
     const Impl::Page& p = s.pages[page];
     const size_t texels = static_cast<size_t>(p.width) * p.height;
-    if (!s.host_memory) return vk::downloadVector<uint32_t>(s.ctx, p.texels, texels);
-    // Every dispatch ended with a fence wait; make the device's writes
-    // visible to the host and copy.
-    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
-    p.texels.invalidate();
-    const auto* src = reinterpret_cast<const uint32_t*>(p.texels.mapped());
-    return std::vector<uint32_t>(src, src + texels);
+    std::vector<uint32_t> out, sums;
+    if (!s.host_memory) {
+        out = vk::downloadVector<uint32_t>(s.ctx, p.texels, texels);
+        if (s.options.blend) sums = vk::downloadVector<uint32_t>(s.ctx, p.accum, texels * 4);
+    } else {
+        // Every dispatch ended with a fence wait; make the device's writes
+        // visible to the host and copy.
+        s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+        p.texels.invalidate();
+        const auto* src = reinterpret_cast<const uint32_t*>(p.texels.mapped());
+        out.assign(src, src + texels);
+        if (s.options.blend) {
+            p.accum.invalidate();
+            const auto* acc = reinterpret_cast<const uint32_t*>(p.accum.mapped());
+            sums.assign(acc, acc + texels * 4);
+        }
+    }
+    // Blend mode: the weighted mean where some strict sample added weight
+    // (rounded to nearest, integers only), the alpha code kept.
+    if (s.options.blend)
+        for (size_t i = 0; i < texels; ++i) {
+            const uint32_t w = sums[4 * i + 3];
+            if (w == 0) continue;
+            uint32_t rgb = 0;
+            for (int c = 0; c < 3; ++c) rgb |= ((sums[4 * i + c] + w / 2) / w) << (8 * c);
+            out[i] = (out[i] & 0xFF000000u) | rgb;
+        }
+    return out;
 }
 
 }  // namespace vktex

@@ -53,12 +53,23 @@ struct TexelSamplerOptions {
     // is only lenient, so another photo that sees the point away from its
     // silhouette wins. Negative: off (background pixels do not matter).
     int silhouette_px = 2;
+    // Blend mode (kTexelFlagBlend): every texel is the weighted mean of the
+    // strict samples of all its candidate photos (viewing angle, resolution,
+    // distance to the photo border) instead of the best photo's; texels
+    // without one keep the best sample. Needs 16 more bytes per texel (a
+    // page may then hold a quarter of the texels: kBlendBytesPerTexel).
+    // Not with affine transfer.
+    bool blend = false;
     // Per photo index, the exposure gain applied to its samples (colour
     // adjustment, selection/exposure_gains.h); photos beyond the list get 1.
     std::vector<glm::vec3> photo_gains;
 };
 
 inline constexpr int kMaxSilhouettePx = 16;
+// Bytes per atlas texel one storage buffer must hold: the packed texel, or in
+// blend mode its accumulator (4 x uint32).
+inline constexpr int kTexelBytes = 4;
+inline constexpr int kBlendBytesPerTexel = 16;
 
 class GpuTexelSampler {
 public:

@@ -311,6 +311,22 @@ SyntheticScene wallWithColumnScene(bool opencv_distortion) {
     return s;
 }
 
+SyntheticScene panelOnFloorScene() {
+    SyntheticScene s;
+    s.mesh.positions = {{-3.0, -3.0, 0.0}, {3.0, -3.0, 0.0}, {3.0, 3.0, 0.0}, {-3.0, 3.0, 0.0},
+                        {-1.0, 0.0, 0.0},  {1.0, 0.0, 0.0},  {1.0, 0.0, kPanelHeight}, {-1.0, 0.0, kPanelHeight}};
+    s.mesh.faces = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+    const std::pair<glm::dvec3, glm::dvec3> views[] = {{{0.05, -3.5, 0.75}, {0.05, 0.0, 0.75}},
+                                                       {{0.1, -2.5, 3.5}, {0.0, 0.0, 0.9}}};
+    const char* names[] = {"panel0_low.png", "panel1_high.png"};
+    for (size_t i = 0; i < 2; ++i) {
+        s.cameras.push_back(photoCamera(static_cast<uint32_t>(i + 1), false));
+        s.poses.push_back(lookAt(views[i].first, views[i].second));
+        s.photo_names.emplace_back(names[i]);
+    }
+    return s;
+}
+
 SyntheticScene cubeScene() {
     SyntheticScene s;
     addBox(s.mesh, {-0.5, -0.5, 0.0}, {0.5, 0.5, 1.0}, kCubeFlippedFace);

@@ -99,6 +99,17 @@ inline constexpr double kColumnHalfSize = 0.25;   // x in [-0.25, 0.25]
 inline constexpr double kColumnCentreY = -1.0;    // y in [-1.25, -0.75]
 SyntheticScene wallWithColumnScene(bool opencv_distortion = false);
 
+// --- panelOnFloorScene --------------------------------------------------------
+// Faces 0, 1: a floor, x, y in [-3, 3], z = 0. Faces 2, 3: a panel standing on
+// it, x in [-1, 1], y = 0, z in [0, kPanelHeight], facing -Y. Two PINHOLE
+// 320 x 240 cameras (fx = fy = 360):
+//   0 "low": at (0.05, -3.5, 0.75) looking along +Y at the panel, frontal
+//     (its best view): the panel's top edge is seen against empty background;
+//   1 "high": at (0.1, -2.5, 3.5) looking down at it: the floor lies behind
+//     the top edge.
+inline constexpr double kPanelHeight = 1.5;
+SyntheticScene panelOnFloorScene();
+
 // --- cubeScene ----------------------------------------------------------------
 // Faces 0..11: the closed cube x, y in [-0.5, 0.5], z in [0, 1], two triangles
 // per side in the order -X, +X, -Y, +Y, -Z, +Z, wound outwards except face 3

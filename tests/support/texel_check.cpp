@@ -13,8 +13,7 @@ double TexelCheck::psnr() const {
     return mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
 }
 
-TexelCheck checkTexels(const TexturedModel& model) {
-    TexelCheck out;
+void visitTexels(const TexturedModel& model, const TexelVisitor& visit, double inside) {
     for (const TexturedModel::Primitive& prim : model.primitives) {
         const RgbImage& page = model.pages[prim.page];
         for (size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
@@ -40,30 +39,36 @@ TexelCheck checkTexels(const TexturedModel& model) {
                     const double b1 = (d.x * e2.y - d.y * e2.x) / det;
                     const double b2 = (e1.x * d.y - e1.y * d.x) / det;
                     const double b0 = 1 - b1 - b2;
-                    if (b0 < kTexelInside || b1 < kTexelInside || b2 < kTexelInside) continue;
-                    const glm::dvec3 world = b0 * p[0] + b1 * p[1] + b2 * p[2];
-                    const uint8_t* got = page.rgb.data() + 3 * (static_cast<size_t>(y) * page.width + x);
-                    if (got[0] <= kDarkTexel && got[1] <= kDarkTexel && got[2] <= kDarkTexel) ++out.dark;
-                    if (checkerEdgeDistance(world) < 2 * footprint) continue;
-                    const glm::vec3 want = checkerAlbedo(world) * 255.0f;
-                    int err = 0;
-                    for (int c = 0; c < 3; ++c) {
-                        const double diff = static_cast<double>(got[c]) - static_cast<double>(want[c]);
-                        out.squared_error += diff * diff;
-                        err = std::max(err, static_cast<int>(std::abs(static_cast<float>(got[c]) - want[c]) + 0.5f));
-                    }
-                    const bool wall = std::abs(world.y) < 1e-4;
-                    const bool hidden = wall && std::abs(world.x) < 0.2 && world.z > 0.2 && world.z < 2.8;
-                    ++out.checked;
-                    out.hidden_checked += hidden;
-                    if (err > kTexelTolerance) {
-                        ++out.wrong;
-                        out.hidden_wrong += hidden;
-                    }
-                    out.worst = std::max(out.worst, err);
+                    if (b0 < inside || b1 < inside || b2 < inside) continue;
+                    visit(b0 * p[0] + b1 * p[1] + b2 * p[2], footprint,
+                          page.rgb.data() + 3 * (static_cast<size_t>(y) * page.width + x));
                 }
         }
     }
+}
+
+TexelCheck checkTexels(const TexturedModel& model) {
+    TexelCheck out;
+    visitTexels(model, [&](const glm::dvec3& world, double footprint, const uint8_t* got) {
+        if (got[0] <= kDarkTexel && got[1] <= kDarkTexel && got[2] <= kDarkTexel) ++out.dark;
+        if (checkerEdgeDistance(world) < 2 * footprint) return;
+        const glm::vec3 want = checkerAlbedo(world) * 255.0f;
+        int err = 0;
+        for (int c = 0; c < 3; ++c) {
+            const double diff = static_cast<double>(got[c]) - static_cast<double>(want[c]);
+            out.squared_error += diff * diff;
+            err = std::max(err, static_cast<int>(std::abs(static_cast<float>(got[c]) - want[c]) + 0.5f));
+        }
+        const bool wall = std::abs(world.y) < 1e-4;
+        const bool hidden = wall && std::abs(world.x) < 0.2 && world.z > 0.2 && world.z < 2.8;
+        ++out.checked;
+        out.hidden_checked += hidden;
+        if (err > kTexelTolerance) {
+            ++out.wrong;
+            out.hidden_wrong += hidden;
+        }
+        out.worst = std::max(out.worst, err);
+    });
     return out;
 }
 

@@ -6,6 +6,10 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <functional>
+
+#include <glm/glm.hpp>
 
 #include "scene/textured_model.h"
 
@@ -32,5 +36,10 @@ struct TexelCheck {
 inline constexpr int kDarkTexel = 30;
 
 TexelCheck checkTexels(const TexturedModel& model);
+
+// Calls visit(world point, texel footprint in world units, RGB) for every
+// texel whose centre lies inside a model triangle with barycentrics >= inside.
+using TexelVisitor = std::function<void(const glm::dvec3& world, double footprint, const uint8_t* rgb)>;
+void visitTexels(const TexturedModel& model, const TexelVisitor& visit, double inside = kTexelInside);
 
 }  // namespace vktex::test
