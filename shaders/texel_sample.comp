@@ -42,6 +42,35 @@ int pixelPasses(int x, int y, uint face, float z) {
     return ratio <= 1.0f + params.depth_tolerance ? kPixelPasses : kPixelFails;
 }
 
+vec4 catmullRomWeights(float t) {
+    const float t2 = t * t, t3 = t2 * t;
+    return vec4(-0.5f * t3 + t2 - 0.5f * t, 1.5f * t3 - 2.5f * t2 + 1.0f, -1.5f * t3 + 2.0f * t2 + 0.5f * t,
+                0.5f * t3 - 0.5f * t2);
+}
+
+// Catmull-Rom over the 4 x 4 photo texels around `pos` (edges clamped);
+// false where one of them is masked.
+bool bicubicRgb(vec2 pos, out vec3 rgb) {
+    const float x = pos.x - 0.5f, y = pos.y - 0.5f;
+    const float fx = floor(x), fy = floor(y);
+    const vec4 wx = catmullRomWeights(x - fx), wy = catmullRomWeights(y - fy);
+    const int last_x = int(params.photo_width) - 1, last_y = int(params.photo_height) - 1;
+    precise vec3 sum = vec3(0.0f);
+    for (int j = 0; j < 4; ++j) {
+        const int yy = clamp(int(fy) - 1 + j, 0, last_y);
+        precise vec3 row = vec3(0.0f);
+        for (int i = 0; i < 4; ++i) {
+            const int xx = clamp(int(fx) - 1 + i, 0, last_x);
+            const uint t = photo[uint(yy) * params.photo_width + uint(xx)];
+            if (maskedTexel(t)) return false;
+            row += wx[i] * unpackRgb8(t);
+        }
+        sum += wy[j] * row;
+    }
+    rgb = clamp(sum, vec3(0.0f), vec3(255.0f));
+    return true;
+}
+
 // Whether the buffer holds nothing at (x, y) (outside the frame or this band:
 // not known to be empty).
 bool pixelEmpty(int x, int y) {
@@ -126,6 +155,8 @@ void main() {
                 const vec3 a = unpackRgb8(t00), b = unpackRgb8(t10), c = unpackRgb8(t01), d = unpackRgb8(t11);
                 colour = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
                               bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
+                vec3 sharp;
+                if ((params.flags & kTexelFlagBicubic) != 0u && bicubicRgb(pos, sharp)) colour = sharp;
                 code = texelCode(strict, rank);
                 if (blend && strict) {
                     const vec3 n = cross(f.pu.xyz, f.pv.xyz);

@@ -74,6 +74,12 @@ VKTEX_CONST(uint, kTexelFlagSilhouetteGuard, 4u);
 // photo's edge / kBlendBorderPx (capped at 1). The host resolves
 // accum.xyz / accum.w per texel.
 VKTEX_CONST(uint, kTexelFlagBlend, 8u);
+// Bicubic (Catmull-Rom) photo sampling over the 4 x 4 photo texels around the
+// point instead of bilinear over 2 x 2 (falls back to bilinear where any of
+// the 16 is masked); the result is clamped to 0..255. The atlas is resampled
+// again when the model is rendered: a sharper first resampling keeps detail
+// a texel scale of 1 would otherwise blur twice.
+VKTEX_CONST(uint, kTexelFlagBicubic, 16u);
 VKTEX_CONST(float, kBlendBorderPx, 32.0f);
 VKTEX_CONST(float, kBlendWeightScale, 256.0f);
 

@@ -61,6 +61,7 @@ int runTexture(const ArgList& argv) {
                {"silhouette-guard", "PX",
                 "texels whose photo footprint has background within PX pixels come from another photo (default 2)"},
                {"no-silhouette-guard", "", "background next to a sample does not matter"},
+               {"filter", "bicubic|bilinear", "photo sampling filter (default bicubic: Catmull-Rom over 4x4 photo pixels)"},
                {"blend", "", "each texel the weighted mean of all photos that see it (angle, resolution, border) instead of a mosaic"},
                {"seam-levelling", "", "level colours across seams (experimental: lowers PSNR on the synthetic scenes)"},
                {"no-seam-blend", "", "seam levelling without its local blend along seams"},
@@ -98,6 +99,11 @@ int runTexture(const ArgList& argv) {
     options.mrf = !args.flag("no-mrf");
     options.seam_levelling = args.flag("seam-levelling");
     options.blend = args.flag("blend");
+    if (auto filter = args.value("filter")) {
+        if (*filter != "bilinear" && *filter != "bicubic")
+            throw UsageError(cat("--filter expects 'bilinear' or 'bicubic', got '", *filter, "'"));
+        options.bicubic = *filter == "bicubic";
+    }
     options.silhouette_px = intOption(args, "silhouette-guard", options.silhouette_px);
     if (options.silhouette_px < 0 || options.silhouette_px > kMaxSilhouettePx)
         throw UsageError(cat("--silhouette-guard expects 0 .. ", kMaxSilhouettePx, " pixels, got ", options.silhouette_px));

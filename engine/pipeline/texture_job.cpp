@@ -278,6 +278,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.photo_gains = quality.gains;
         sampler_options.silhouette_px = options.silhouette_px;
         sampler_options.blend = options.blend;
+        sampler_options.bicubic = options.bicubic;
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
         GpuRasterizer rasterizer(context, raster_mesh);
         vk::GpuTimer timer(context, 512);

@@ -80,6 +80,12 @@ struct TextureJobOptions {
     // Blend mode (texturing/texel_sampler.h): each texel the weighted mean of
     // every candidate photo that strictly sees it, instead of a mosaic.
     bool blend = false;
+    // Photo sampling filter: Catmull-Rom over 4 x 4 photo texels instead of
+    // bilinear. Measured 2026-12-14 with the scorer: stone 39.26 -> 40.39 dB,
+    // facade 33.01 -> 33.77 dB; sceaux rephotography (175k faces) 00003
+    // 18.45 -> 18.42 dB, 00008 19.04 -> 19.02 dB (real photos carry their
+    // noise into a sharper texture).
+    bool bicubic = true;
     bool seam_blend = true;
     // Seam cost in units of the per-face normalised data cost. Measured
     // 2026-12-14 against no MRF: stone (dense, ideal photos; fast

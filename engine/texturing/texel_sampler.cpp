@@ -333,7 +333,8 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     params.flags = (s.options.depth_test ? 0u : shader::kTexelFlagNoDepthTest) |
                    (s.options.affine ? shader::kTexelFlagAffine : 0u) |
                    (s.options.silhouette_px >= 0 ? shader::kTexelFlagSilhouetteGuard : 0u) |
-                   (s.options.blend ? shader::kTexelFlagBlend : 0u);
+                   (s.options.blend ? shader::kTexelFlagBlend : 0u) |
+                   (s.options.bicubic ? shader::kTexelFlagBicubic : 0u);
     params.silhouette_px = std::max(0, s.options.silhouette_px);
     std::memcpy(s.params.mapped(), &params, sizeof(params));
     s.params.flush();

@@ -60,6 +60,8 @@ struct TexelSamplerOptions {
     // page may then hold a quarter of the texels: kBlendBytesPerTexel).
     // Not with affine transfer.
     bool blend = false;
+    // Bicubic (Catmull-Rom) photo sampling instead of bilinear (kTexelFlagBicubic).
+    bool bicubic = false;
     // Per photo index, the exposure gain applied to its samples (colour
     // adjustment, selection/exposure_gains.h); photos beyond the list get 1.
     std::vector<glm::vec3> photo_gains;
