@@ -267,3 +267,17 @@ TEST(FaceAdjacency, FacesNearOpenEdgesByRings) {
     EXPECT_EQ(count(facesNearOpenEdges(m, a, 8)), 32);
     EXPECT_GT(count(facesNearOpenEdges(m, a, 1)), 14);
 }
+
+TEST(FaceAdjacency, SeamLengthSumsTheEdgesBetweenLabels) {
+    // Two unit squares side by side (4 triangles), labels 0 0 | 1 1: the seam
+    // is the shared unit edge; an unlabelled face adds nothing.
+    Mesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
+    m.faces = {{0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}};
+    const FaceAdjacency a = buildFaceAdjacency(m);
+    constexpr uint32_t kNone = 99;
+    EXPECT_DOUBLE_EQ(seamLength(m, a, {0, 0, 1, 1}, kNone), 1.0);
+    EXPECT_DOUBLE_EQ(seamLength(m, a, {0, 1, 2, 3}, kNone), 1.0 + 2.0 * std::sqrt(2.0));
+    EXPECT_DOUBLE_EQ(seamLength(m, a, {0, 0, kNone, 1}, kNone), 1.0);
+    EXPECT_THROW(seamLength(m, a, {0, 0}, kNone), Error);
+}

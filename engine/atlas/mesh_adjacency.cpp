@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <glm/geometric.hpp>
+
 #include "core/error.h"
 
 namespace vktex {
@@ -191,6 +193,31 @@ std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& a
         frontier = std::move(next);
     }
     return near;
+}
+
+double seamLength(const Mesh& mesh, const FaceAdjacency& adjacency, const std::vector<uint32_t>& label, uint32_t none) {
+    if (label.size() != mesh.faces.size() || adjacency.offsets.size() != mesh.faces.size() + 1 ||
+        adjacency.weld.size() != mesh.positions.size())
+        throw Error(cat("seam length: ", label.size(), " labels and an adjacency of ", adjacency.offsets.size() - 1,
+                        " faces for a mesh of ", mesh.faces.size()));
+    double length = 0;
+    for (uint32_t f = 0; f < mesh.faces.size(); ++f) {
+        if (label[f] == none) continue;
+        const glm::uvec3& v = mesh.faces[f];
+        for (uint32_t g : adjacency.of(f)) {
+            if (g <= f || label[g] == none || label[g] == label[f]) continue;
+            // The shared edge: f's corners whose welded ids g also has.
+            int shared[3], n = 0;
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j)
+                    if (adjacency.weld[v[k]] == adjacency.weld[mesh.faces[g][j]]) {
+                        shared[n++] = k;
+                        break;
+                    }
+            if (n == 2) length += glm::length(mesh.positions[v[shared[1]]] - mesh.positions[v[shared[0]]]);
+        }
+    }
+    return length;
 }
 
 }  // namespace vktex

@@ -42,4 +42,9 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh);
 // adjacency, else 0. `adjacency` must come from buildFaceAdjacency(mesh).
 std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& adjacency, int rings);
 
+// Total length (mesh units) of the edges between adjacent faces with
+// different labels (a chart seam), over each pair of faces sharing an edge
+// once; faces labelled `none` are left out. `label` has one entry per face.
+double seamLength(const Mesh& mesh, const FaceAdjacency& adjacency, const std::vector<uint32_t>& label, uint32_t none);
+
 }  // namespace vktex

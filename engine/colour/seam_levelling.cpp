@@ -151,8 +151,6 @@ std::vector<SeamEdge> seamEdges(const Mesh& mesh, const FaceAdjacency& adjacency
             // A crease (a window reveal, a pilaster's side) is where colour
             // really changes: another surface, other shading. Only seams
             // across a smooth surface are levelled. Either winding.
-            const glm::uvec3& vf = mesh.faces[f];
-            report.seam_length += glm::length(mesh.positions[vf[shared_f[1]]] - mesh.positions[vf[shared_f[0]]]);
             if (std::abs(glm::dot(normals[f], normals[g])) < min_cos) {
                 ++report.crease_edges;
                 continue;
@@ -514,6 +512,7 @@ void levelSeams(const Mesh& mesh, const FaceAdjacency& adjacency, const ChartSet
                                                   std::cos(options.max_crease_degrees * 3.14159265358979323846 / 180.0),
                                                   report);
     report.seam_edges = edges.size();
+    report.seam_length = seamLength(mesh, adjacency, charts.chart_of_face, ChartSet::kNoChart);
     const std::vector<SeamPoint> points =
         seamPoints(charts, raster, page_texels, edges, options.max_difference, report.outlier_points);
     report.seam_points = points.size();

@@ -242,6 +242,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     const ChartSet charts = buildCharts(mesh, adjacency, selection, views, ChartOptions{options.texel_scale});
     report.charts = charts.charts.size();
+    quality.seam_length = seamLength(mesh, adjacency, charts.chart_of_face, ChartSet::kNoChart);
     report.overlap_splits = charts.overlap_splits;
     report.recharted_faces = charts.recharted_faces;
     report.faces_untextured = charts.unseen_faces;

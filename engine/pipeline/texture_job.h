@@ -123,6 +123,7 @@ struct QualityReport {
     double exposure_rms_before = 0, exposure_rms_after = 0;
     double energy_before = 0, energy_after = 0;
     size_t seams_before = 0, seams_after = 0, regions_before = 0, regions_after = 0, mrf_faces_changed = 0;
+    double seam_length = 0;  // total length of the chart seams, mesh units (after charting)
     bool seam_levelling_run = false;
     SeamLevellingReport seam_levelling;
 };

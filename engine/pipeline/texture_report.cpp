@@ -89,6 +89,7 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.key("regions_before").value(u(q.regions_before));
     j.key("regions_after").value(u(q.regions_after));
     j.key("faces_changed").value(u(q.mrf_faces_changed));
+    j.key("chart_seam_length").value(q.seam_length);
     j.endObject();
     const SeamLevellingReport& sl = q.seam_levelling;
     j.key("seam_levelling").beginObject();
@@ -141,9 +142,9 @@ std::string textureReportSummary(const TextureJobReport& r) {
     if (q.consistency_run || q.exposure_run || q.mrf_run) {
         std::snprintf(line, sizeof line,
                       "quality: %zu (face, photo) pairs rejected as inconsistent; exposure log-RMS %.3f -> %.3f; "
-                      "MRF energy %.1f -> %.1f, seams %zu -> %zu\n",
+                      "MRF energy %.1f -> %.1f, seams %zu -> %zu (chart seams %.4g mesh units long)\n",
                       q.rejected_pairs, q.exposure_rms_before, q.exposure_rms_after, q.energy_before, q.energy_after,
-                      q.seams_before, q.seams_after);
+                      q.seams_before, q.seams_after, q.seam_length);
         s += line;
     }
     if (q.seam_levelling_run) {
