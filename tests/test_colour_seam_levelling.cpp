@@ -16,6 +16,7 @@
 #include "atlas/mesh_adjacency.h"
 #include "colour/seam_levelling.h"
 #include "core/error.h"
+#include "support/error_text.h"
 #include "texturing/atlas_fill.h"
 
 namespace vktex {
@@ -229,14 +230,7 @@ TEST(SeamLevelling, ADifferenceBeyondTheLimitIsLeftAlone) {
     EXPECT_EQ(s.pages[0], before);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "no error";
-}
+using test::errorOf;
 
 TEST(SeamLevelling, BadInputIsReported) {
     SeamScene s;

@@ -57,11 +57,20 @@ protected:
     // quality stage switched by `stage` (&TextureJobOptions::exposure, ...),
     // and checks the model against the analytic colours.
     Result texture(const fs::path& dir, bool TextureJobOptions::*stage, bool on) {
+        TextureJobOptions o = optionsFor(dir, on ? "on.glb" : "off.glb");
+        o.*stage = on;
+        return run(o);
+    }
+    // The default options for the scene in `dir`, writing dir / output.
+    static TextureJobOptions optionsFor(const fs::path& dir, const char* output) {
         TextureJobOptions o;
         o.scene.scene_dir = dir;
         o.mesh = dir / "mesh.ply";
-        o.output = dir / (on ? "on.glb" : "off.glb");
-        o.*stage = on;
+        o.output = dir / output;
+        return o;
+    }
+    // Runs the job and checks the model against the analytic colours.
+    Result run(const TextureJobOptions& o) {
         NoProgress quiet;
         Result r{runTextureJob(ctx(), o, quiet), {}};
         r.check = test::checkTexels(readTexturedModel(o.output));
@@ -132,10 +141,7 @@ TEST_F(QualityJob, TheSilhouetteGuardKeepsBackgroundOffAnEdge) {
     test::writeSceneDir(scene, tmp.path());
     blurPhotos(tmp.path(), scene);
     auto darkenedTopTexels = [&](int silhouette_px, size_t& strip) {
-        TextureJobOptions o;
-        o.scene.scene_dir = tmp.path();
-        o.mesh = tmp.path() / "mesh.ply";
-        o.output = tmp.path() / cat("guard", silhouette_px, ".glb");
+        TextureJobOptions o = optionsFor(tmp.path(), silhouette_px >= 0 ? "guard.glb" : "no_guard.glb");
         o.silhouette_px = silhouette_px;
         NoProgress quiet;
         runTextureJob(ctx(), o, quiet);
@@ -188,18 +194,13 @@ void writeAlternatingBrightnessWall(const fs::path& dir) {
 TEST_F(QualityJob, BlendAveragesThePhotosThatSeeATexel) {
     test::TempDir tmp;
     writeAlternatingBrightnessWall(tmp.path());
-    TextureJobOptions o;
-    o.scene.scene_dir = tmp.path();
-    o.mesh = tmp.path() / "mesh.ply";
+    TextureJobOptions o = optionsFor(tmp.path(), "mosaic.glb");
     o.exposure = false;
-    NoProgress quiet;
-    o.output = tmp.path() / "mosaic.glb";
-    runTextureJob(ctx(), o, quiet);
-    const test::TexelCheck mosaic = test::checkTexels(readTexturedModel(o.output));
+    const test::TexelCheck mosaic = run(o).check;
     o.blend = true;
     o.output = tmp.path() / "blend.glb";
-    EXPECT_TRUE(runTextureJob(ctx(), o, quiet).blend);
-    const test::TexelCheck blend = test::checkTexels(readTexturedModel(o.output));
+    const auto [report, blend] = run(o);
+    EXPECT_TRUE(report.blend);
     SCOPED_TRACE(cat("PSNR mosaic ", mosaic.psnr(), ", blend ", blend.psnr()));
     // Measured 19.61 -> 20.25 dB: the weights favour the best one or two
     // photos of a texel, so the gains only partly cancel.
@@ -207,13 +208,9 @@ TEST_F(QualityJob, BlendAveragesThePhotosThatSeeATexel) {
 
     test::TempDir ideal;
     test::writeSceneDir(test::wallWithColumnScene(), ideal.path());
-    TextureJobOptions w;
-    w.scene.scene_dir = ideal.path();
-    w.mesh = ideal.path() / "mesh.ply";
-    w.output = ideal.path() / "blend.glb";
+    TextureJobOptions w = optionsFor(ideal.path(), "blend.glb");
     w.blend = true;
-    runTextureJob(ctx(), w, quiet);
-    const test::TexelCheck check = test::checkTexels(readTexturedModel(w.output));
+    const test::TexelCheck check = run(w).check;
     SCOPED_TRACE(cat("ideal photos: ", check.wrong, " of ", check.checked, " wrong, strip ", check.hidden_wrong, "/",
                      check.hidden_checked));
     EXPECT_LE(check.wrong, check.checked / 200);
@@ -221,7 +218,7 @@ TEST_F(QualityJob, BlendAveragesThePhotosThatSeeATexel) {
     EXPECT_LE(check.hidden_wrong, check.hidden_checked / 200);
     // Blend needs the rectified transfer.
     w.affine_transfer = true;
-    EXPECT_THROW(runTextureJob(ctx(), w, quiet), Error);
+    EXPECT_THROW(run(w), Error);
 }
 
 // Seam levelling (opt-in) on the finely meshed wall of lampPostScene (no
@@ -232,19 +229,13 @@ TEST_F(QualityJob, BlendAveragesThePhotosThatSeeATexel) {
 TEST_F(QualityJob, SeamLevellingWithoutExposureReducesTheSeamDifference) {
     test::TempDir tmp;
     writeAlternatingBrightnessWall(tmp.path());
-    TextureJobOptions o;
-    o.scene.scene_dir = tmp.path();
-    o.mesh = tmp.path() / "mesh.ply";
+    TextureJobOptions o = optionsFor(tmp.path(), "off.glb");
     o.exposure = false;
     o.mrf = false;
-    NoProgress quiet;
-    o.output = tmp.path() / "off.glb";
-    runTextureJob(ctx(), o, quiet);
-    const test::TexelCheck off = test::checkTexels(readTexturedModel(o.output));
+    const test::TexelCheck off = run(o).check;
     o.seam_levelling = true;
     o.output = tmp.path() / "on.glb";
-    const TextureJobReport r = runTextureJob(ctx(), o, quiet);
-    const test::TexelCheck on = test::checkTexels(readTexturedModel(o.output));
+    const auto [r, on] = run(o);
     const SeamLevellingReport& sl = r.quality.seam_levelling;
     SCOPED_TRACE(cat(sl.seam_edges, " seam edges; seam RMS ", sl.rms_before, " -> ", sl.rms_after_global, " -> ",
                      sl.rms_after_local, "; PSNR ", off.psnr(), " -> ", on.psnr()));

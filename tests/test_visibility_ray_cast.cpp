@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "support/error_text.h"
 #include "support/raster_scenes.h"
 #include "support/vk_test.h"
 #include "visibility/bvh.h"
@@ -54,14 +55,7 @@ RasterView identityView(const Camera& camera, float near_plane = 0.01f) {
     return view;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "no error";
-}
+using test::errorOf;
 
 TEST(RayCastBvh, EveryFaceOnceBoxesNestedDeterministic) {
     const test::RasterInput in = test::makeRasterInput(test::randomScene(3, {.face_count = 600}));
