@@ -152,11 +152,6 @@ void main() {
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
                 const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
-                const vec3 a = unpackRgb8(t00), b = unpackRgb8(t10), c = unpackRgb8(t01), d = unpackRgb8(t11);
-                colour = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
-                              bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
-                vec3 sharp;
-                if ((params.flags & kTexelFlagBicubic) != 0u && bicubicRgb(pos, sharp)) colour = sharp;
                 code = texelCode(strict, rank);
                 if (blend && strict) {
                     const vec3 n = cross(f.pu.xyz, f.pv.xyz);
@@ -170,6 +165,18 @@ void main() {
                                                                       float(params.photo_height) - pos.y));
                         const float border = clamp(edge / kBlendBorderPx, 0.0f, 1.0f);
                         weight = c * c * res * res * border;
+                    }
+                }
+                // The colour only where it is kept: as the texel's best
+                // sample, or added to the blend.
+                if (code > current_code || weight > 0.0f) {
+                    vec3 sharp;
+                    if ((params.flags & kTexelFlagBicubic) != 0u && bicubicRgb(pos, sharp)) {
+                        colour = sharp;
+                    } else {
+                        const vec3 a = unpackRgb8(t00), b = unpackRgb8(t10), c = unpackRgb8(t01), d = unpackRgb8(t11);
+                        colour = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
+                                      bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
                     }
                 }
             }
