@@ -154,6 +154,27 @@ FaceAdjacency buildFaceAdjacency(const Mesh& mesh) {
     return out;
 }
 
+bool sharedEdge(const Mesh& mesh, const FaceAdjacency& adjacency, uint32_t f, uint32_t g, int f_corners[2],
+                int g_corners[2]) {
+    uint32_t wf[3], wg[3];
+    for (int k = 0; k < 3; ++k) {
+        wf[k] = adjacency.weld[mesh.faces[f][k]];
+        wg[k] = adjacency.weld[mesh.faces[g][k]];
+    }
+    auto proper = [](const uint32_t* w) { return w[0] != w[1] && w[1] != w[2] && w[0] != w[2]; };
+    if (!proper(wf) || !proper(wg)) return false;
+    int n = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (wf[i] == wg[j]) {
+                if (n == 2) return false;
+                f_corners[n] = i;
+                g_corners[n] = j;
+                ++n;
+            }
+    return n == 2;
+}
+
 std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& adjacency, int rings) {
     const size_t faces = mesh.faces.size();
     if (adjacency.offsets.size() != faces + 1 || adjacency.weld.size() != mesh.positions.size())
@@ -162,24 +183,15 @@ std::vector<uint8_t> facesNearOpenEdges(const Mesh& mesh, const FaceAdjacency& a
     std::vector<uint8_t> near(faces, 0);
     std::vector<uint32_t> frontier;
     for (uint32_t f = 0; f < faces; ++f) {
-        const glm::uvec3& v = mesh.faces[f];
-        for (int c = 0; c < 3 && !near[f]; ++c) {
-            const uint32_t a = adjacency.weld[v[c]], b = adjacency.weld[v[(c + 1) % 3]];
-            if (a == b) continue;
-            bool shared = false;
-            for (uint32_t g : adjacency.of(f)) {
-                int hits = 0;
-                for (int k = 0; k < 3; ++k) {
-                    const uint32_t w = adjacency.weld[mesh.faces[g][k]];
-                    hits += (w == a) + (w == b);
-                }
-                if (hits >= 2) {
-                    shared = true;
-                    break;
-                }
-            }
-            if (!shared) near[f] = 1;
+        // Which of f's sides (side c runs from corner c to c + 1) a neighbour shares.
+        bool shared[3] = {false, false, false};
+        for (uint32_t g : adjacency.of(f)) {
+            int fc[2], gc[2];
+            if (sharedEdge(mesh, adjacency, f, g, fc, gc)) shared[(fc[0] + 1) % 3 == fc[1] ? fc[0] : fc[1]] = true;
         }
+        const glm::uvec3& v = mesh.faces[f];
+        for (int c = 0; c < 3; ++c)
+            if (!shared[c] && adjacency.weld[v[c]] != adjacency.weld[v[(c + 1) % 3]]) near[f] = 1;
         if (near[f]) frontier.push_back(f);
     }
     for (int r = 0; r < rings && !frontier.empty(); ++r) {
@@ -206,15 +218,9 @@ double seamLength(const Mesh& mesh, const FaceAdjacency& adjacency, const std::v
         const glm::uvec3& v = mesh.faces[f];
         for (uint32_t g : adjacency.of(f)) {
             if (g <= f || label[g] == none || label[g] == label[f]) continue;
-            // The shared edge: f's corners whose welded ids g also has.
-            int shared[3], n = 0;
-            for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < 3; ++j)
-                    if (adjacency.weld[v[k]] == adjacency.weld[mesh.faces[g][j]]) {
-                        shared[n++] = k;
-                        break;
-                    }
-            if (n == 2) length += glm::length(mesh.positions[v[shared[1]]] - mesh.positions[v[shared[0]]]);
+            int fc[2], gc[2];
+            if (sharedEdge(mesh, adjacency, f, g, fc, gc))
+                length += glm::length(mesh.positions[v[fc[1]]] - mesh.positions[v[fc[0]]]);
         }
     }
     return length;

@@ -37,6 +37,14 @@ struct FaceAdjacency {
 // range or a position is not finite (never for a mesh from loadMesh).
 FaceAdjacency buildFaceAdjacency(const Mesh& mesh);
 
+// The edge faces f and g share: its two ends as corner indices (0..2) of f
+// (f_corners) and of g (g_corners), in matching order. False unless exactly
+// two distinct welded positions are shared and both faces have three
+// distinct ones (a duplicate face shares three; a face with two corners
+// welded together has no proper edges).
+bool sharedEdge(const Mesh& mesh, const FaceAdjacency& adjacency, uint32_t f, uint32_t g, int f_corners[2],
+                int g_corners[2]);
+
 // Per face, 1 for faces with an open edge (an edge no other face shares: a
 // border of the mesh) and for the faces within `rings` steps of one over the
 // adjacency, else 0. `adjacency` must come from buildFaceAdjacency(mesh).

@@ -122,11 +122,6 @@ struct SeamEdge {
 // and are skipped.
 std::vector<SeamEdge> seamEdges(const Mesh& mesh, const FaceAdjacency& adjacency, const ChartSet& charts,
                                 const AtlasRaster& raster, double min_cos, SeamLevellingReport& report) {
-    auto welds = [&](uint32_t f) {
-        const glm::uvec3& v = mesh.faces[f];
-        return std::array<uint32_t, 3>{adjacency.weld[v[0]], adjacency.weld[v[1]], adjacency.weld[v[2]]};
-    };
-    auto proper = [](const std::array<uint32_t, 3>& w) { return w[0] != w[1] && w[1] != w[2] && w[0] != w[2]; };
     std::vector<glm::dvec3> normals(mesh.faces.size(), glm::dvec3(0.0));
     for (size_t f = 0; f < mesh.faces.size(); ++f) {
         const glm::uvec3& v = mesh.faces[f];
@@ -137,17 +132,10 @@ std::vector<SeamEdge> seamEdges(const Mesh& mesh, const FaceAdjacency& adjacency
     std::vector<SeamEdge> out;
     for (uint32_t f = 0; f < mesh.faces.size(); ++f) {
         if (!inAtlas(charts, raster, f)) continue;
-        const auto wf = welds(f);
-        if (!proper(wf)) continue;
         for (uint32_t g : adjacency.of(f)) {
             if (g <= f || !inAtlas(charts, raster, g) || charts.chart_of_face[g] == charts.chart_of_face[f]) continue;
-            const auto wg = welds(g);
-            if (!proper(wg)) continue;
-            int shared_f[3], shared_g[3], n = 0;
-            for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j)
-                    if (wf[i] == wg[j]) shared_f[n] = i, shared_g[n] = j, ++n;
-            if (n != 2) continue;  // a duplicate face (3 shared corners)
+            int shared_f[2], shared_g[2];
+            if (!sharedEdge(mesh, adjacency, f, g, shared_f, shared_g)) continue;
             // A crease (a window reveal, a pilaster's side) is where colour
             // really changes: another surface, other shading. Only seams
             // across a smooth surface are levelled. Either winding.
