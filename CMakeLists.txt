@@ -17,6 +17,7 @@ endif()
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-turbo: the photo decoder (engine/scene/jpeg_decode.h)
 # Debian 12's OpenImageIO package names /usr/include/opencv4 among its include
 # directories although OpenCV is only an optional dependency; drop directories that
 # do not exist so CMake does not refuse the imported target.

@@ -25,7 +25,7 @@ vktex_engine_module(core PUBLIC_DEPS glm::glm)
 target_compile_definitions(vktex_core PUBLIC GLM_FORCE_XYZW_ONLY VKTEX_VERSION="${PROJECT_VERSION}")
 vktex_engine_module(vk PUBLIC_DEPS vktex_core Vulkan::Vulkan PRIVATE_DEPS vktex_shader_headers)
 vktex_engine_module(scene PUBLIC_DEPS vktex_core
-  PRIVATE_DEPS OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF Eigen3::Eigen)
+  PRIVATE_DEPS OpenImageIO::OpenImageIO JPEG::JPEG TinyGLTF::TinyGLTF Eigen3::Eigen)
 
 # The CPU reference rasterizer must round exactly like the shaders.
 vktex_engine_module(visibility STRICT_FP PUBLIC_DEPS vktex_scene vktex_vk PRIVATE_DEPS vktex_shader_headers)

@@ -141,11 +141,13 @@ VKTEX_FN float luminance8(uint texel) {
     return l;
 }
 
-// Sobel gradient magnitude from the 3 x 3 luminance neighbourhood, row-major
-// (l[0] top-left, l[4] the centre), normalized by kSobelNormalization.
-VKTEX_FN float sobelMagnitude(VKTEX_IN_ARRAY(float, l, 9)) {
-    VKTEX_PRECISE float gx = (l[2] + 2.0f * l[5] + l[8]) - (l[0] + 2.0f * l[3] + l[6]);
-    VKTEX_PRECISE float gy = (l[6] + 2.0f * l[7] + l[8]) - (l[0] + 2.0f * l[1] + l[2]);
+// Sobel gradient magnitude from the 3 x 3 luminance neighbourhood, one row
+// each (x: left, y: centre, z: right; `centre` holds the pixel itself),
+// normalized by kSobelNormalization. Rows as vectors, not a 9-element array:
+// lavapipe keeps vectors in registers but may spill a local array.
+VKTEX_FN float sobelMagnitude(vec3 above, vec3 centre, vec3 below) {
+    VKTEX_PRECISE float gx = (above.z + 2.0f * centre.z + below.z) - (above.x + 2.0f * centre.x + below.x);
+    VKTEX_PRECISE float gy = (below.x + 2.0f * below.y + below.z) - (above.x + 2.0f * above.y + above.z);
     VKTEX_PRECISE float m2 = gx * gx + gy * gy;
     VKTEX_PRECISE float m = statsSqrt(m2) * kSobelNormalization;
     return m;

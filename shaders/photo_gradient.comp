@@ -46,17 +46,7 @@ void main() {
         vec3 centre = rowLuminance(y0, xl, x, xr);
         for (uint y = y0; y < y1; ++y) {
             const vec3 below = rowLuminance(min(y + 1u, pc.height - 1u), xl, x, xr);
-            float l[9];
-            l[0] = above.x;
-            l[1] = above.y;
-            l[2] = above.z;
-            l[3] = centre.x;
-            l[4] = centre.y;
-            l[5] = centre.z;
-            l[6] = below.x;
-            l[7] = below.y;
-            l[8] = below.z;
-            gradient[y * pc.width + x] = sobelMagnitude(l);
+            gradient[y * pc.width + x] = sobelMagnitude(above, centre, below);
             above = centre;
             centre = below;
         }

@@ -37,7 +37,6 @@ using int64_t = std::int64_t;
 #define VKTEX_PRECISE
 #define VKTEX_FN inline
 #define VKTEX_INOUT_ARRAY(type, name, n) type (&name)[n]
-#define VKTEX_IN_ARRAY(type, name, n) const type (&name)[n]
 inline uint floatBitsToUint(float f) { return std::bit_cast<uint>(f); }
 inline float uintBitsToFloat(uint u) { return std::bit_cast<float>(u); }
 inline float floor(float f) { return std::floor(f); }
@@ -49,7 +48,6 @@ inline vec3 cross(vec3 a, vec3 b) { return glm::cross(a, b); }
 #define VKTEX_PRECISE precise
 #define VKTEX_FN
 #define VKTEX_INOUT_ARRAY(type, name, n) inout type name[n]
-#define VKTEX_IN_ARRAY(type, name, n) in type name[n]
 #endif
 
 // 1/256 pixel: the precision of D3D11-class hardware; with the guard band below,

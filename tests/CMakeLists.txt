@@ -38,3 +38,6 @@ foreach(src ${VKTEX_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
     ENVIRONMENT "VKTEX_TEST=1")
 endforeach()
+
+# The photo tests compare the engine's JPEG decoder with OpenImageIO's reader.
+target_link_libraries(test_scene_photo PRIVATE OpenImageIO::OpenImageIO)

@@ -8,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
+
 #include "core/error.h"
 #include "scene/photo.h"
+#include "scene/photo_stream.h"
 
 namespace fs = std::filesystem;
 using vktex::Error;
@@ -61,7 +64,96 @@ std::vector<uint8_t> noise(size_t n) {
     return v;
 }
 
+// Writes an 8-bit JPEG with OpenImageIO (quality 90, `progressive` scans if
+// asked) and returns what OpenImageIO's own reader decodes, widened to RGBA.
+std::vector<uint8_t> writeJpegAndReadWithOiio(const fs::path& file, int w, int h, int channels, bool progressive) {
+    const std::vector<uint8_t> px = noise(size_t(w) * h * channels);
+    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
+    spec.attribute("CompressionQuality", 90);
+    if (progressive) spec.attribute("jpeg:progressive", 1);
+    auto out = OIIO::ImageOutput::create(file.string());
+    EXPECT_TRUE(out && out->open(file.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, px.data()) &&
+                out->close());
+    auto in = OIIO::ImageInput::open(file.string());
+    EXPECT_TRUE(in);
+    std::vector<uint8_t> read(size_t(w) * h * channels);
+    EXPECT_TRUE(in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, read.data()));
+    std::vector<uint8_t> rgba(size_t(w) * h * 4);
+    for (size_t i = 0; i < size_t(w) * h; ++i) {
+        for (int c = 0; c < 3; ++c) rgba[4 * i + c] = read[i * channels + (channels == 1 ? 0 : c)];
+        rgba[4 * i + 3] = 255;
+    }
+    return rgba;
+}
+
 }  // namespace
+
+TEST_F(PhotoTest, JpegPixelsAreExactlyOpenImageIOs) {
+    struct Case {
+        const char* name;
+        int w, h, channels;
+        bool progressive;
+    };
+    // Odd sizes: partial MCUs at the right and bottom edges, chroma upsampling there.
+    for (const Case& c : {Case{"rgb.jpg", 37, 23, 3, false}, Case{"grey.jpg", 21, 17, 1, false},
+                          Case{"progressive.jpg", 45, 31, 3, true}}) {
+        SCOPED_TRACE(c.name);
+        const fs::path file = dir_ / c.name;
+        const std::vector<uint8_t> expected = writeJpegAndReadWithOiio(file, c.w, c.h, c.channels, c.progressive);
+        const vktex::Photo p = vktex::loadPhoto(file);
+        EXPECT_EQ(p.width, c.w);
+        EXPECT_EQ(p.height, c.h);
+        EXPECT_EQ(p.bits, 8);
+        EXPECT_TRUE(p.rgba16.empty());
+        ASSERT_EQ(p.rgba8.size(), expected.size());
+        size_t differing = 0;
+        for (size_t i = 0; i < expected.size(); ++i) differing += p.rgba8[i] != expected[i];
+        EXPECT_EQ(differing, 0u);
+    }
+}
+
+TEST_F(PhotoTest, LoadPhotoIntoReusesTheBufferOfSameSizedPhotos) {
+    const fs::path a = dir_ / "a.jpg", b = dir_ / "b.png";
+    const std::vector<uint8_t> pb = noise(size_t{4} * 16 * 12);
+    writeJpegAndReadWithOiio(a, 16, 12, 3, false);
+    vktex::writeImageFile(b, 16, 12, 4, 8, pb.data());
+    vktex::Photo p;
+    vktex::loadPhotoInto(a, p);
+    const uint8_t* buffer = p.rgba8.data();
+    EXPECT_EQ(p.rgba8, vktex::loadPhoto(a).rgba8);
+    // A JPEG after a JPEG decodes in place; a PNG replaces the pixels either way.
+    vktex::loadPhotoInto(a, p);
+    EXPECT_EQ(p.rgba8.data(), buffer);
+    vktex::loadPhotoInto(b, p);
+    EXPECT_EQ(p.rgba8, pb);
+    EXPECT_EQ(p.width, 16);
+    EXPECT_EQ(p.height, 12);
+}
+
+TEST_F(PhotoTest, PhotoStreamDecodesInOrderAndReusesRecycledBuffers) {
+    std::vector<vktex::PhotoToDecode> list;
+    for (int i = 0; i < 4; ++i) {
+        const fs::path f = dir_ / ("p" + std::to_string(i) + ".jpg");
+        writeJpegAndReadWithOiio(f, 24 + (i == 3 ? 8 : 0), 16, 3, false);
+        list.push_back({f, {}});
+    }
+    for (bool prefetch : {true, false}) {
+        SCOPED_TRACE(prefetch ? "prefetch" : "no prefetch");
+        vktex::PhotoStream stream(list, prefetch);
+        std::vector<const uint8_t*> buffers;
+        for (size_t i = 0; i < list.size(); ++i) {
+            vktex::DecodedPhoto d = stream.next();
+            EXPECT_EQ(d.photo.rgba8, vktex::loadPhoto(list[i].path).rgba8) << i;
+            buffers.push_back(d.photo.rgba8.data());
+            stream.recycle(std::move(d.photo));
+        }
+        // With prefetch, photo 2 is decoded into photo 0's buffer (photo 1's
+        // decode had started before photo 0 came back); without, each decode
+        // reuses the one before. Photo 3 is larger: a new buffer.
+        EXPECT_EQ(buffers[2], prefetch ? buffers[0] : buffers[1]);
+        EXPECT_NE(buffers[3], buffers[2]);
+    }
+}
 
 TEST_F(PhotoTest, PngRgbaRoundTripsExactlyTopRowFirst) {
     const int w = 3, h = 2;
@@ -199,6 +291,7 @@ TEST_F(PhotoTest, TruncatedFileIsAnErrorNamingIt) {
         EXPECT_EQ(vktex::readPhotoHeader(cut).width, w);
         const std::string msg = errorOf([&] { vktex::loadPhoto(cut); });
         EXPECT_NE(msg.find(cut.string()), std::string::npos) << msg;
+        EXPECT_NE(msg.find("cannot decode image"), std::string::npos) << msg;
     }
 }
 

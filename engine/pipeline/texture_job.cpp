@@ -64,16 +64,29 @@ double peakMemoryMb() {
 class StageClock {
 public:
     StageClock(TextureJobReport& report, std::string name) : m_report(report), m_name(std::move(name)) {}
-    void done(double gpu_ms = 0) {
-        m_report.stages.push_back({m_name, msSince(m_start), gpu_ms});
+    // GPU timestamp scopes of one photo, summed per scope name for the debug line.
+    void addGpu(const std::vector<std::pair<std::string, double>>& scopes) {
+        for (const auto& [name, ms] : scopes) {
+            m_gpu_ms += ms;
+            auto it = std::find_if(m_scopes.begin(), m_scopes.end(), [&](const auto& s) { return s.first == name; });
+            if (it == m_scopes.end()) m_scopes.emplace_back(name, ms);
+            else it->second += ms;
+        }
+    }
+    void done() {
+        m_report.stages.push_back({m_name, msSince(m_start), m_gpu_ms});
+        std::string scopes;
+        for (const auto& [name, ms] : m_scopes) scopes += cat(scopes.empty() ? "; GPU " : ", ", name, " ", ms, " ms");
         log::debug(cat("stage ", m_name, ": ", m_report.stages.back().wall_ms, " ms, resident ", residentMb(),
-                       " MB, peak so far ", peakMemoryMb(), " MB"));
+                       " MB, peak so far ", peakMemoryMb(), " MB", scopes));
     }
 
 private:
     TextureJobReport& m_report;
     std::string m_name;
     Clock::time_point m_start = Clock::now();
+    double m_gpu_ms = 0;
+    std::vector<std::pair<std::string, double>> m_scopes;
 };
 
 // Largest square page side the device can sample into (bytes_per_texel in
@@ -158,18 +171,17 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     vis_options.common.exclude_photos = options.exclude_photos;
     vis_options.common.prefetch_photos = options.prefetch_photos;
     vis_options.threshold = options.threshold;
-    double vis_gpu_ms = 0;
     std::vector<FaceViewStats> vis_stats;
     if (options.visibility == VisibilityMethod::ZBuffer) {
         VisibilityRun vis = computeVisibility(&context, mesh, scene, vis_options.common, progress,
                                               [&](const PhotoVisibility& v) {
-            for (const auto& scope : v.gpu_ms) vis_gpu_ms += scope.second;
+            vis_clock.addGpu(v.gpu_ms);
         });
         vis_stats = std::move(vis.stats);
     } else {
         vis_stats = runVisibilityMethod(&context, mesh, scene, vis_options, progress).stats;
     }
-    vis_clock.done(vis_gpu_ms);
+    vis_clock.done();
 
     // ---- Face adjacency (photo consistency's ring, the MRF, charts).
     StageClock adjacency_clock(report, "adjacency");
@@ -269,7 +281,6 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     StageClock sample_clock(report, "texel sampling");
     const RasterMesh raster_mesh = makeRasterMesh(mesh);
     const TexelCandidates candidates = texelCandidates(selection, charts);
-    double sample_gpu_ms = 0;
     std::vector<std::vector<uint32_t>> page_texels;
     {
         TexelSamplerOptions sampler_options;
@@ -310,7 +321,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             const ColmapImage& image = scene.model.images[scene_photo.image_index];
             const Camera& camera = scene.model.cameraOf(image);
             progress.update("texel sampling", n, needed.size(), image.name);
-            const DecodedPhoto decoded = stream.next();
+            DecodedPhoto decoded = stream.next();
             const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
             timer.clear();
             sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
@@ -318,14 +329,15 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
                 rasterizer.rasterizeBand(view, band, &timer);
                 sampler.sampleBand(rasterizer.keys(), band, &timer);
             }
-            for (const auto& scope : timer.millis()) sample_gpu_ms += scope.second;
+            sample_clock.addGpu(timer.millis());
             report.photos[needed[n]].used = true;
+            stream.recycle(std::move(decoded.photo));
         }
         progress.update("texel sampling", needed.size(), needed.size(), "");
         progress.finish("texel sampling");
         for (size_t k = 0; k < layout.page_sizes.size(); ++k) page_texels.push_back(sampler.downloadPage(k));
     }
-    sample_clock.done(sample_gpu_ms);
+    sample_clock.done();
 
     // ---- Colour adjustment: seams levelled in the sampled texels.
     if (options.seam_levelling) {

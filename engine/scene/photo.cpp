@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "scene/jpeg_decode.h"
 
 namespace vktex {
 namespace {
@@ -110,19 +111,38 @@ PhotoHeader readPhotoHeader(const std::filesystem::path& file) {
 }
 
 Photo loadPhoto(const std::filesystem::path& file) {
-    auto in = openInput(file);
     Photo p;
+    loadPhotoInto(file, p);
+    return p;
+}
+
+void loadPhotoInto(const std::filesystem::path& file, Photo& p) {
+    if (looksLikeJpeg(file)) {
+        std::vector<uint8_t> pixels = std::move(p.rgba8);
+        int width = 0, height = 0;
+        if (decodeJpegRgba(file, pixels, width, height) == JpegDecode::Done) {
+            p.width = width;
+            p.height = height;
+            p.bits = 8;
+            p.rgba8 = std::move(pixels);
+            p.rgba16.clear();
+            return;
+        }
+        p.rgba8 = std::move(pixels);
+    }
+    auto in = openInput(file);
     p.width = in->spec().width;
     p.height = in->spec().height;
     if (isEightBit(in->spec().format)) {
         p.bits = 8;
         p.rgba8 = readRgba<uint8_t>(*in, file, OIIO::TypeDesc::UINT8);
+        p.rgba16.clear();
     } else {
         p.bits = 16;
         p.rgba16 = readRgba<uint16_t>(*in, file, OIIO::TypeDesc::UINT16);
+        p.rgba8.clear();
     }
     in->close();
-    return p;
 }
 
 void writeImageFile(const std::filesystem::path& file, int width, int height, int channels,

@@ -1,6 +1,7 @@
 // Photo file I/O: header probing, decoding to RGBA, and atomic image writing.
 //
-// Backed by OpenImageIO (only in photo.cpp), so any format it reads works; the
+// Backed by OpenImageIO (only in photo.cpp; JPEG decoding by libjpeg-turbo,
+// scene/jpeg_decode.h), so any format it reads works; the
 // engine relies on JPEG, PNG and TIFF (8- and 16-bit). Pixels are never colour
 // managed and EXIF orientation is NOT applied: a photo is the stored raster,
 // exactly as COLMAP saw it.
@@ -43,8 +44,13 @@ struct Photo {
 };
 
 // Decodes the first subimage of a file (JPEG, PNG, TIFF incl. 16-bit, ...).
-// The result does not depend on the OpenImageIO thread count.
+// The result does not depend on the OpenImageIO thread count. 8-bit grey,
+// YCbCr and RGB JPEGs go through libjpeg-turbo directly (scene/jpeg_decode.h),
+// same pixels, half the time.
 Photo loadPhoto(const std::filesystem::path& file);
+// The same into `photo`, reusing its buffers' capacity (a stream of photos of
+// one size then allocates once).
+void loadPhotoInto(const std::filesystem::path& file, Photo& photo);
 
 // Writes a `width` x `height` image of `channels` (1..4) interleaved samples of
 // `bits` (8 -> uint8_t, 16 -> uint16_t) per sample, row-major, top row first,

@@ -12,10 +12,11 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 }  // namespace
 
-DecodedPhoto decodePhoto(const PhotoToDecode& photo) {
+DecodedPhoto decodePhoto(const PhotoToDecode& photo, Photo reuse) {
     const auto t0 = Clock::now();
     DecodedPhoto out;
-    out.photo = loadPhoto(photo.path);
+    out.photo = std::move(reuse);
+    loadPhotoInto(photo.path, out.photo);
     if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
     out.decode_ms = msSince(t0);
     return out;
@@ -33,13 +34,18 @@ PhotoStream::~PhotoStream() {
 }
 
 std::future<DecodedPhoto> PhotoStream::start(size_t index) {
-    return std::async(std::launch::async, [this, index] { return decodePhoto(m_photos[index]); });
+    return std::async(std::launch::async,
+                      [this, index, reuse = std::move(m_spare)]() mutable {
+                          return decodePhoto(m_photos[index], std::move(reuse));
+                      });
 }
+
+void PhotoStream::recycle(Photo&& photo) { m_spare = std::move(photo); }
 
 DecodedPhoto PhotoStream::next() {
     if (m_next >= m_photos.size()) throw Error("PhotoStream::next called past the last photo");
     const size_t index = m_next++;
-    if (!m_prefetch) return decodePhoto(m_photos[index]);
+    if (!m_prefetch) return decodePhoto(m_photos[index], std::move(m_spare));
     const auto t0 = Clock::now();
     std::future<DecodedPhoto> current = std::move(m_pending);
     // Hold at most two decoded photos: the next decode starts only once this

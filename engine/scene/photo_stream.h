@@ -41,6 +41,9 @@ public:
     // The next photo of the list (blocks until decoded); starts decoding the
     // one after. Must be called at most size() times.
     DecodedPhoto next();
+    // Hands a photo the caller is done with back: the next decode reuses its
+    // buffer (no fresh allocation, no page faults). Optional.
+    void recycle(Photo&& photo);
     // Wall time the caller spent blocked in next() waiting for a decode.
     double waitMs() const { return m_wait_ms; }
 
@@ -50,10 +53,12 @@ private:
     bool m_prefetch;
     size_t m_next = 0;
     std::future<DecodedPhoto> m_pending;
+    Photo m_spare;  // a recycled buffer for the next decode started
     double m_wait_ms = 0;
 };
 
-// Decodes one photo and applies its mask (what the worker runs).
-DecodedPhoto decodePhoto(const PhotoToDecode& photo);
+// Decodes one photo and applies its mask (what the worker runs), into
+// `reuse`'s buffers where given.
+DecodedPhoto decodePhoto(const PhotoToDecode& photo, Photo reuse = {});
 
 }  // namespace vktex

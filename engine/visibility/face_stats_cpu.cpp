@@ -123,13 +123,14 @@ std::vector<float> photoGradientCpu(const Photo& photo) {
     std::vector<float> out(texels.size());
     for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-            float l[9];
+            glm::vec3 rows[3];
             for (int dy = -1; dy <= 1; ++dy) {
                 const size_t row = static_cast<size_t>(std::clamp(y + dy, 0, h - 1)) * static_cast<size_t>(w);
                 for (int dx = -1; dx <= 1; ++dx)
-                    l[(dy + 1) * 3 + (dx + 1)] = luminance[row + static_cast<size_t>(std::clamp(x + dx, 0, w - 1))];
+                    rows[dy + 1][dx + 1] = luminance[row + static_cast<size_t>(std::clamp(x + dx, 0, w - 1))];
             }
-            out[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = shader::sobelMagnitude(l);
+            out[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] =
+                shader::sobelMagnitude(rows[0], rows[1], rows[2]);
         }
     }
     return out;

@@ -136,6 +136,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         run.stats.insert(run.stats.end(), result.stats.begin(), result.stats.end());
         ++run.photos_processed;
         if (on_photo) on_photo(result);
+        stream.recycle(std::move(decoded.photo));
     }
     run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
