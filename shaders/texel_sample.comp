@@ -6,6 +6,7 @@
 
 #include "texel_sample_shared.h"
 #include "face_stats_shared.h"
+#include "silhouette_map_shared.h"
 
 layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
 
@@ -19,6 +20,7 @@ layout(std430, binding = kTexelBindingPhoto) readonly buffer Photo { uint photo[
 layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
 layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
+layout(std430, binding = kTexelBindingSilhouette) readonly buffer Silhouette { uint silhouette[]; };
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
 
@@ -26,7 +28,7 @@ const int kPixelOtherBand = -1;  // outside this band: decided by another dispat
 const int kPixelFails = 0;
 const int kPixelPasses = 1;
 const int kPixelEmpty = 2;      // nothing rasterized at the pixel centre
-const int kStrictSide = 4;      // ideal pixels a strict sample checks per axis
+const int kStrictSide = int(kSilhouetteStrictSide);  // ideal pixels a strict sample checks per axis
 
 int pixelPasses(int x, int y, uint face, float z) {
     if (x < 0 || y < 0 || x >= int(params.frame_width) || y >= int(params.frame_height)) return kPixelFails;
@@ -71,12 +73,16 @@ bool bicubicRgb(vec2 pos, out vec3 rgb) {
     return true;
 }
 
-// Whether the buffer holds nothing at (x, y) (outside the frame or this band:
-// not known to be empty).
-bool pixelEmpty(int x, int y) {
-    if (x < 0 || y < int(pc.band_y0) || x >= int(params.frame_width) || y >= int(pc.band_y0 + pc.band_rows))
-        return false;
-    return keys[uint(y - int(pc.band_y0)) * params.frame_width + uint(x)] == kEmptyKey;
+// Whether the band holds an empty pixel in the silhouette guard's window of
+// origin (sx, sy) (frame pixels; the map's origins cover every window that
+// meets the band, any other holds none of its pixels).
+bool nearBackground(int sx, int sy) {
+    const uint reach = uint(params.silhouette_px);
+    const int lead = int(silhouetteMapLead(reach));
+    const int ex = sx + lead, ey = sy - int(pc.band_y0) + lead;
+    const uint words = silhouetteMapWords(params.frame_width, reach);
+    if (ex < 0 || ey < 0 || ex >= int(4u * words) || ey >= int(silhouetteMapRows(pc.band_rows, reach))) return false;
+    return ((silhouette[uint(ey) * words + uint(ex) / 4u] >> (8u * (uint(ex) & 3u))) & 1u) != 0u;
 }
 
 void main() {
@@ -143,12 +149,7 @@ void main() {
                             strict = strict && (p == kPixelPasses || p == kPixelEmpty);
                         }
                 // The silhouette guard: no background anywhere near.
-                if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) {
-                    const int r = params.silhouette_px;
-                    for (int y = sy - r; y < sy + kStrictSide + r; ++y)
-                        for (int x = sx - r; x < sx + kStrictSide + r; ++x)
-                            strict = strict && !pixelEmpty(x, y);
-                }
+                if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) strict = !nearBackground(sx, sy);
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
                 const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);

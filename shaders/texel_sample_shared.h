@@ -16,7 +16,8 @@
 //     unmasked; with the silhouette guard (kTexelFlagSilhouetteGuard) also no
 //     pixel of the (4 + 2 r) x (4 + 2 r) window around them is empty
 //     (background: the object's silhouette in this photo, where lens blur
-//     and JPEG mix sky into the surface's pixels), r = silhouette_px.
+//     and JPEG mix sky into the surface's pixels), r = silhouette_px; one
+//     read of the band's silhouette map (silhouette_map_shared.h).
 //     Lenient: the pixel containing it passes (or is empty) and the photo
 //     texel there is unmasked;
 //  4. the photo sampled bilinearly at the point's position in the real photo
@@ -50,7 +51,9 @@ VKTEX_CONST(uint, kTexelBindingPhoto, 6);   // uint photo[]: packed RGBA8, alpha
 VKTEX_CONST(uint, kTexelBindingParams, 7);  // TexelPhotoParams (one)
 VKTEX_CONST(uint, kTexelBindingAffine, 8);  // TexelAffineGpu[] per mesh face (kTexelFlagAffine; else a stub)
 VKTEX_CONST(uint, kTexelBindingAccum, 9);   // uvec4 accum[] per page texel (kTexelFlagBlend; else a stub)
-VKTEX_CONST(uint, kTexelBindingCount, 10);
+VKTEX_CONST(uint, kTexelBindingSilhouette, 10);  // uint map[]: the band's silhouette map (silhouette_map_shared.h;
+                                                 // kTexelFlagSilhouetteGuard, else a stub)
+VKTEX_CONST(uint, kTexelBindingCount, 11);
 
 // TexelPhotoParams::flags.
 // Per-face visibility methods (vertex, threshold) decide a face as a whole and

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "spv/texel_sample_spv.h"
 #include "texel_sample_shared.h"
+#include "texturing/silhouette_map.h"
 #include "visibility/face_stats_cpu.h"
 #include "vk/barriers.h"
 #include "vk/buffer.h"
@@ -71,6 +72,9 @@ struct GpuTexelSampler::Impl {
     };
     std::vector<Page> pages;
     vk::Buffer faces, ranks, photo, params;
+    // The silhouette guard's per-band map (guard on), else a stub binding.
+    std::optional<GpuSilhouetteMap> silhouette;
+    vk::Buffer silhouette_stub;
     // Affine mode: per face its page corners and local 3D corners (to map
     // each photo's corner projections), and the per-photo maps.
     std::vector<FaceTexels> face_texels;
@@ -82,7 +86,7 @@ struct GpuTexelSampler::Impl {
     // Between beginPhoto and the next beginPhoto.
     bool photo_open = false;
     uint32_t current_photo = 0;
-    int frame_height = 0;
+    int frame_height = 0, frame_width = 0;
 
     Impl(vk::Context& context, const TexelCandidates& c, const TexelSamplerOptions& o)
         : ctx(context),
@@ -152,6 +156,9 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kStorage,
                          vk::MemoryKind::HostVisible, "texel ranks");
     s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), kStorage, vk::MemoryKind::HostVisible, "texel params");
+
+    if (options.silhouette_px >= 0) s.silhouette.emplace(s.ctx);
+    s.silhouette_stub = vk::Buffer(s.ctx, 16, kStorage, vk::MemoryKind::DeviceLocal, "silhouette map stub");
 
     const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
     std::vector<uint32_t> photos_here;
@@ -227,6 +234,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
         page.set.bindBuffer(shader::kTexelBindingParams, s.params);
         page.set.bindBuffer(shader::kTexelBindingAffine, s.affine);
         page.set.bindBuffer(shader::kTexelBindingAccum, page.accum);
+        page.set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
         s.pages.push_back(std::move(page));
     }
 }
@@ -340,6 +348,7 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     s.params.flush();
     s.current_photo = photo_index;
     s.frame_height = f.height;
+    s.frame_width = f.width;
     s.photo_open = true;
 }
 
@@ -349,10 +358,19 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
     if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
         throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
                         " outside the ideal frame of ", s.frame_height, " rows"));
+    bool map_built = false;
     for (Impl::Page& page : s.pages) {
         if (s.current_photo >= page.tiles_of_photo.size()) continue;
         const std::vector<uint32_t>& tiles = page.tiles_of_photo[s.current_photo];
         if (tiles.empty()) continue;
+        // The band's silhouette map, once, before the first page that needs this photo.
+        const bool build_map = s.silhouette && !map_built;
+        if (build_map) {
+            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
+                                  static_cast<uint32_t>(s.options.silhouette_px));
+            for (Impl::Page& p : s.pages) p.set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette->map());
+            map_built = true;
+        }
         std::memcpy(page.tiles.mapped(), tiles.data(), tiles.size() * sizeof(uint32_t));
         page.tiles.flush();
         page.set.bindBuffer(shader::kTexelBindingKeys, keys);
@@ -372,6 +390,11 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
             constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                                              VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
             vk::memoryBarrier(cmd, stages, access, stages, access);
+            if (build_map) {
+                if (timer) timer->begin(cmd, "silhouette map");
+                s.silhouette->record(cmd, keys);
+                if (timer) timer->end(cmd, "silhouette map");
+            }
             if (timer) timer->begin(cmd, "texel sample");
             s.pipeline.bind(cmd, page.set);
             s.pipeline.push(cmd, &push, sizeof(push));
