@@ -1,7 +1,9 @@
 #include "selection/exposure_gains.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <future>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -255,31 +257,61 @@ ExposureGains solveExposureGains(const std::vector<FaceViewStats>& stats, size_t
     ExposureGains out;
     out.gains.assign(photo_count, glm::vec3(1.0f));
 
-    std::vector<bool> entry_used(stats.size(), false);
-    double squares_before = 0, squares_after = 0;
-    size_t observations = 0;
-    ChannelData data;
-    int rounds[kChannels] = {0, 0, 0};
-    for (int c = 0; c < kChannels; ++c) {
+    // The three channels are independent systems: solved side by side, each
+    // on its own data, and combined in channel order (same result whatever
+    // the scheduling).
+    struct ChannelResult {
+        std::vector<bool> entry_used;
+        std::vector<float> gains;  // per photo; 1 where it has no evidence
+        double squares_before = 0, squares_after = 0;
+        size_t observations = 0;
+        int rounds = 0;
+    };
+    auto solveChannel = [&](int c) {
+        ChannelResult r;
+        r.gains.assign(photo_count, 1.0f);
+        ChannelData data;
         gatherChannel(stats, c, options, data);
-        if (data.obs.empty()) continue;
+        if (data.obs.empty()) return r;
+        r.entry_used.assign(stats.size(), false);
         std::vector<bool> has_evidence(photo_count, false);
         for (const Observation& ob : data.obs) {
             has_evidence[ob.photo] = true;
-            entry_used[ob.entry] = true;
+            r.entry_used[ob.entry] = true;
         }
-        const Eigen::VectorXd g = solveRobust(data, photo_count, options, rounds[c]);
+        const Eigen::VectorXd g = solveRobust(data, photo_count, options, r.rounds);
         // The applied (clamped, float) gains, back in log for the statistics.
         Eigen::VectorXd applied = Eigen::VectorXd::Zero(Eigen::Index(photo_count));
         for (size_t p = 0; p < photo_count; ++p) {
             if (!has_evidence[p]) continue;
-            const float gain = float(std::clamp(std::exp(g[Eigen::Index(p)]), options.min_gain, options.max_gain));
-            out.gains[p][c] = gain;
-            applied[Eigen::Index(p)] = std::log(double(gain));
+            r.gains[p] = float(std::clamp(std::exp(g[Eigen::Index(p)]), options.min_gain, options.max_gain));
+            applied[Eigen::Index(p)] = std::log(double(r.gains[p]));
         }
-        squares_before += squaredResiduals(data, Eigen::VectorXd::Zero(Eigen::Index(photo_count)));
-        squares_after += squaredResiduals(data, applied);
-        observations += data.obs.size();
+        r.squares_before = squaredResiduals(data, Eigen::VectorXd::Zero(Eigen::Index(photo_count)));
+        r.squares_after = squaredResiduals(data, applied);
+        r.observations = data.obs.size();
+        return r;
+    };
+    std::future<ChannelResult> red = std::async(std::launch::async, solveChannel, 0);
+    std::future<ChannelResult> green = std::async(std::launch::async, solveChannel, 1);
+    std::array<ChannelResult, kChannels> channels;
+    channels[2] = solveChannel(2);
+    channels[0] = red.get();
+    channels[1] = green.get();
+
+    std::vector<bool> entry_used(stats.size(), false);
+    double squares_before = 0, squares_after = 0;
+    size_t observations = 0;
+    int rounds[kChannels] = {0, 0, 0};
+    for (int c = 0; c < kChannels; ++c) {
+        const ChannelResult& r = channels[size_t(c)];
+        for (size_t p = 0; p < photo_count; ++p) out.gains[p][c] = r.gains[p];
+        for (size_t i = 0; i < r.entry_used.size(); ++i)
+            if (r.entry_used[i]) entry_used[i] = true;
+        squares_before += r.squares_before;
+        squares_after += r.squares_after;
+        observations += r.observations;
+        rounds[c] = r.rounds;
     }
 
     // A face is used when any of its entries is (a face's entries are
