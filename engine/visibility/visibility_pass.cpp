@@ -26,6 +26,24 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// All photos' statistics sorted by (face, photo): a counting sort by face over
+// lists that are each in face order and come in increasing photo order, so
+// one pass places every entry (no growing vector, no sort buffer: at 700k
+// entries both cost more in page faults and copies than the work). Each list
+// is freed once placed.
+std::vector<FaceViewStats> mergeByFace(std::vector<std::vector<FaceViewStats>>& per_photo, size_t face_count) {
+    std::vector<size_t> begin(face_count + 1, 0);
+    for (const auto& list : per_photo)
+        for (const FaceViewStats& s : list) ++begin[size_t{s.face} + 1];
+    for (size_t f = 0; f < face_count; ++f) begin[f + 1] += begin[f];
+    std::vector<FaceViewStats> out(begin[face_count]);
+    for (auto& list : per_photo) {
+        for (const FaceViewStats& s : list) out[begin[s.face]++] = s;
+        std::vector<FaceViewStats>().swap(list);
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<size_t> selectScenePhotos(const Scene& scene, const std::vector<std::string>& names,
@@ -81,6 +99,8 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
     PhotoStream stream(std::move(to_decode), options.prefetch_photos);
 
     VisibilityRun run;
+    // Each photo's statistics (in face order), merged by face at the end.
+    std::vector<std::vector<FaceViewStats>> per_photo(photos.size());
     for (size_t n = 0; n < photos.size(); ++n) {
         const ScenePhoto& scene_photo = scene.photos[photos[n]];
         const ColmapImage& image = scene.model.images[scene_photo.image_index];
@@ -133,17 +153,15 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         run.decode_ms += result.decode_ms;
         run.raster_ms += result.raster_ms;
         run.stats_ms += result.stats_ms;
-        run.stats.insert(run.stats.end(), result.stats.begin(), result.stats.end());
         ++run.photos_processed;
         if (on_photo) on_photo(result);
+        per_photo[n] = std::move(result.stats);
         stream.recycle(std::move(decoded.photo));
     }
     run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
     progress.finish("visibility");
-    std::stable_sort(run.stats.begin(), run.stats.end(), [](const FaceViewStats& a, const FaceViewStats& b) {
-        return a.face != b.face ? a.face < b.face : a.photo < b.photo;
-    });
+    run.stats = mergeByFace(per_photo, mesh.faces.size());
     run.total_ms = msSince(t_start);
     return run;
 }
