@@ -29,6 +29,9 @@ vktex_engine_module(scene PUBLIC_DEPS vktex_core
 
 # The CPU reference rasterizer must round exactly like the shaders.
 vktex_engine_module(visibility STRICT_FP PUBLIC_DEPS vktex_scene vktex_vk PRIVATE_DEPS vktex_shader_headers)
+# The host Sobel (photoGradientCpu) vectorizes only when sqrt need not set
+# errno; its argument is a sum of squares, never negative.
+set_source_files_properties(visibility/face_stats_cpu.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 # View selection: per face, which photo textures it (from the visibility statistics).
 vktex_engine_module(selection PUBLIC_DEPS vktex_visibility PRIVATE_DEPS Eigen3::Eigen)

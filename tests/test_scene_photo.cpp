@@ -145,13 +145,26 @@ TEST_F(PhotoTest, PhotoStreamDecodesInOrderAndReusesRecycledBuffers) {
             vktex::DecodedPhoto d = stream.next();
             EXPECT_EQ(d.photo.rgba8, vktex::loadPhoto(list[i].path).rgba8) << i;
             buffers.push_back(d.photo.rgba8.data());
-            stream.recycle(std::move(d.photo));
+            stream.recycle(std::move(d));
         }
+        // Without a prepare step nothing else is filled.
         // With prefetch, photo 2 is decoded into photo 0's buffer (photo 1's
         // decode had started before photo 0 came back); without, each decode
         // reuses the one before. Photo 3 is larger: a new buffer.
         EXPECT_EQ(buffers[2], prefetch ? buffers[0] : buffers[1]);
         EXPECT_NE(buffers[3], buffers[2]);
+    }
+    // The prepare step runs on every photo, after the decode, on recycled ones too.
+    vktex::PhotoStream prepared(list, true, [](vktex::DecodedPhoto& d) {
+        d.gradient.assign(2, float(d.photo.width));
+        d.gradient[1] = float(d.photo.rgba8[0]);
+    });
+    for (size_t i = 0; i < list.size(); ++i) {
+        vktex::DecodedPhoto d = prepared.next();
+        ASSERT_EQ(d.gradient.size(), 2u);
+        EXPECT_EQ(d.gradient[0], float(d.photo.width));
+        EXPECT_EQ(d.gradient[1], float(vktex::loadPhoto(list[i].path).rgba8[0]));
+        prepared.recycle(std::move(d));
     }
 }
 

@@ -150,8 +150,9 @@ Rasterized rasterize(const TestScene& s) {
 
 // The statistics on the GPU from a CPU-rasterized buffer, uploaded band by band
 // into one keys buffer as the rasterizer would leave it.
+// `host_gradient`: hand beginPhoto the CPU Sobel instead of running the shader.
 std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const Rasterized& r, int band_rows,
-                                    uint32_t photo_index = 0) {
+                                    uint32_t photo_index = 0, bool host_gradient = false) {
     const IdealFrame& f = s.view.frame;
     std::vector<shader::GpuCameraVertex> vertices(s.mesh.positions.size());
     for (size_t i = 0; i < vertices.size(); ++i) {
@@ -177,7 +178,8 @@ std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const 
     vk::uploadSpan<shader::GpuFaceRaster>(ctx, fb, faces);
 
     GpuFaceStats stats(ctx, s.mesh.faceCount());
-    stats.beginPhoto(s.photo, s.camera);
+    const std::vector<float> gradient = host_gradient ? photoGradientCpu(s.photo) : std::vector<float>();
+    stats.beginPhoto(s.photo, s.camera, nullptr, gradient);
     for (int y0 = 0; y0 < f.height; y0 += band_rows) {
         const int rows = std::min(band_rows, f.height - y0);
         vk::upload(ctx, kb, &r.buffer.keys[y0 * row_keys], rows * row_keys * 8);
@@ -300,6 +302,40 @@ TEST(FaceStatsHost, SobelOfAStepEdge) {
             EXPECT_EQ(g[y * 10 + x], (x == 4 || x == 5) ? 0.5f * white : 0.0f) << x << ", " << y;
 }
 
+// The sliding-row Sobel against the definition evaluated tap by tap with
+// clamped coordinates, exactly: odd sizes, one-pixel-wide and -high photos,
+// and a 16-bit photo (reduced to 8 bits first).
+TEST(FaceStatsHost, SobelMatchesItsDefinitionExactly) {
+    auto definition = [](const Photo& p) {
+        const std::vector<uint32_t> t = packPhotoRgba8(p);
+        std::vector<float> out(t.size());
+        auto lum = [&](int x, int y) {
+            return shader::luminance8(t[size_t(std::clamp(y, 0, p.height - 1)) * size_t(p.width) +
+                                        size_t(std::clamp(x, 0, p.width - 1))]);
+        };
+        for (int y = 0; y < p.height; ++y)
+            for (int x = 0; x < p.width; ++x)
+                out[size_t(y) * size_t(p.width) + size_t(x)] = shader::sobelMagnitude(
+                    glm::vec3(lum(x - 1, y - 1), lum(x, y - 1), lum(x + 1, y - 1)),
+                    glm::vec3(lum(x - 1, y), lum(x, y), lum(x + 1, y)),
+                    glm::vec3(lum(x - 1, y + 1), lum(x, y + 1), lum(x + 1, y + 1)));
+        return out;
+    };
+    for (const auto& [w, h] : {std::pair{37, 23}, std::pair{1, 9}, std::pair{11, 1}, std::pair{1, 1}}) {
+        const Photo p = makePhoto(w, h, texture);
+        EXPECT_EQ(photoGradientCpu(p), definition(p)) << w << "x" << h;
+    }
+    Photo wide = makePhoto(19, 7, texture);
+    wide.bits = 16;
+    for (uint8_t v : wide.rgba8) wide.rgba16.push_back(uint16_t(v * 257 + (v & 3)));
+    wide.rgba8.clear();
+    EXPECT_EQ(photoGradientCpu(wide), definition(wide));
+    // Reusing an output of another size.
+    std::vector<float> reused(5, -1.0f);
+    photoGradientCpu(makePhoto(37, 23, texture), reused);
+    EXPECT_EQ(reused, definition(makePhoto(37, 23, texture)));
+}
+
 // ---- The GPU.
 
 class FaceStats : public test::VulkanTest {};
@@ -337,6 +373,8 @@ TEST_F(FaceStats, GpuMatchesCpuReference) {
     const std::vector<FaceViewStats> cpu = cpuStats(s, r, 3);
     ASSERT_GE(cpu.size(), 6u);
     expectSameStats(gpuStats(ctx(), s, r, s.view.frame.height, 3), cpu);
+    // With the gradient computed on the host (what a CPU device does), too.
+    expectSameStats(gpuStats(ctx(), s, r, s.view.frame.height, 3, true), cpu);
     for (const uint32_t tiny : {6u, 8u}) {  // in front of everything
         const std::optional<FaceViewStats> f = find(cpu, tiny);
         ASSERT_TRUE(f.has_value()) << tiny;
@@ -557,6 +595,10 @@ TEST_F(FaceStats, RejectsBadInput) {
               std::string::npos);
     const Photo small = makePhoto(10, 10, texture);
     EXPECT_NE(errorOf([&] { stats.beginPhoto(small, s.camera); }).find("the photo is 10x10 but camera 1 expects 64x48"),
+              std::string::npos);
+    const std::vector<float> short_gradient(10);
+    EXPECT_NE(errorOf([&] { stats.beginPhoto(s.photo, s.camera, nullptr, short_gradient); })
+                  .find("expected a gradient image of 64x48 values, got 10"),
               std::string::npos);
     stats.beginPhoto(s.photo, s.camera);
     EXPECT_NE(errorOf([&] { stats.accumulateBand(buffers, s.view, RasterBand{40, 10}); })

@@ -331,7 +331,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             }
             sample_clock.addGpu(timer.millis());
             report.photos[needed[n]].used = true;
-            stream.recycle(std::move(decoded.photo));
+            stream.recycle(std::move(decoded));
         }
         progress.update("texel sampling", needed.size(), needed.size(), "");
         progress.finish("texel sampling");

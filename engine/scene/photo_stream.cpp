@@ -12,18 +12,19 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 }  // namespace
 
-DecodedPhoto decodePhoto(const PhotoToDecode& photo, Photo reuse) {
+DecodedPhoto decodePhoto(const PhotoToDecode& photo, DecodedPhoto reuse, const PhotoPrepare& prepare) {
     const auto t0 = Clock::now();
-    DecodedPhoto out;
-    out.photo = std::move(reuse);
+    DecodedPhoto out = std::move(reuse);
+    out.masked_pixels = 0;
     loadPhotoInto(photo.path, out.photo);
     if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
+    if (prepare) prepare(out);
     out.decode_ms = msSince(t0);
     return out;
 }
 
-PhotoStream::PhotoStream(std::vector<PhotoToDecode> photos, bool prefetch)
-    : m_photos(std::move(photos)), m_prefetch(prefetch) {
+PhotoStream::PhotoStream(std::vector<PhotoToDecode> photos, bool prefetch, PhotoPrepare prepare)
+    : m_photos(std::move(photos)), m_prefetch(prefetch), m_prepare(std::move(prepare)) {
     if (m_prefetch && !m_photos.empty()) m_pending = start(0);
 }
 
@@ -36,16 +37,16 @@ PhotoStream::~PhotoStream() {
 std::future<DecodedPhoto> PhotoStream::start(size_t index) {
     return std::async(std::launch::async,
                       [this, index, reuse = std::move(m_spare)]() mutable {
-                          return decodePhoto(m_photos[index], std::move(reuse));
+                          return decodePhoto(m_photos[index], std::move(reuse), m_prepare);
                       });
 }
 
-void PhotoStream::recycle(Photo&& photo) { m_spare = std::move(photo); }
+void PhotoStream::recycle(DecodedPhoto&& photo) { m_spare = std::move(photo); }
 
 DecodedPhoto PhotoStream::next() {
     if (m_next >= m_photos.size()) throw Error("PhotoStream::next called past the last photo");
     const size_t index = m_next++;
-    if (!m_prefetch) return decodePhoto(m_photos[index], std::move(m_spare));
+    if (!m_prefetch) return decodePhoto(m_photos[index], std::move(m_spare), m_prepare);
     const auto t0 = Clock::now();
     std::future<DecodedPhoto> current = std::move(m_pending);
     // Hold at most two decoded photos: the next decode starts only once this

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <vector>
 
@@ -24,15 +25,22 @@ struct PhotoToDecode {
 
 struct DecodedPhoto {
     Photo photo;
-    double decode_ms = 0;       // wall time of the decode + mask on the worker
+    double decode_ms = 0;       // wall time of the decode + mask (+ prepare) on the worker
     size_t masked_pixels = 0;
+    // Filled by the stream's prepare step where the consumer asks for it
+    // (visibility on a CPU device: the photo's gradient image).
+    std::vector<float> gradient;
 };
+
+// Work on a freshly decoded photo that the worker does too (so it overlaps
+// the device like the decode). Must not depend on timing.
+using PhotoPrepare = std::function<void(DecodedPhoto&)>;
 
 class PhotoStream {
 public:
     // `prefetch` false decodes on the calling thread inside next() (for
     // measuring decode alone, and where threads are unwanted).
-    explicit PhotoStream(std::vector<PhotoToDecode> photos, bool prefetch = true);
+    explicit PhotoStream(std::vector<PhotoToDecode> photos, bool prefetch = true, PhotoPrepare prepare = {});
     ~PhotoStream();
     PhotoStream(const PhotoStream&) = delete;
     PhotoStream& operator=(const PhotoStream&) = delete;
@@ -42,8 +50,8 @@ public:
     // one after. Must be called at most size() times.
     DecodedPhoto next();
     // Hands a photo the caller is done with back: the next decode reuses its
-    // buffer (no fresh allocation, no page faults). Optional.
-    void recycle(Photo&& photo);
+    // buffers (no fresh allocation, no page faults). Optional.
+    void recycle(DecodedPhoto&& photo);
     // Wall time the caller spent blocked in next() waiting for a decode.
     double waitMs() const { return m_wait_ms; }
 
@@ -53,12 +61,13 @@ private:
     bool m_prefetch;
     size_t m_next = 0;
     std::future<DecodedPhoto> m_pending;
-    Photo m_spare;  // a recycled buffer for the next decode started
+    PhotoPrepare m_prepare;
+    DecodedPhoto m_spare;  // recycled buffers for the next decode started
     double m_wait_ms = 0;
 };
 
-// Decodes one photo and applies its mask (what the worker runs), into
-// `reuse`'s buffers where given.
-DecodedPhoto decodePhoto(const PhotoToDecode& photo, Photo reuse = {});
+// Decodes one photo, applies its mask and runs `prepare` (what the worker
+// runs), into `reuse`'s buffers where given.
+DecodedPhoto decodePhoto(const PhotoToDecode& photo, DecodedPhoto reuse = {}, const PhotoPrepare& prepare = {});
 
 }  // namespace vktex

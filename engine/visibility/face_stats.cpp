@@ -169,7 +169,10 @@ GpuFaceStats::GpuFaceStats(vk::Context& context, uint32_t face_count)
 
 GpuFaceStats::~GpuFaceStats() = default;
 
-void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer) {
+bool GpuFaceStats::prefersHostGradient() const { return m_impl->host_memory; }
+
+void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer,
+                              std::span<const float> gradient) {
     Impl& s = *m_impl;
     s.photo_open = false;
     s.have_band = false;
@@ -183,7 +186,10 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
         s.photo = vk::Buffer(s.ctx, bytes, kStorage, photo_kind, "face stats photo");
         if (!s.host_memory)
             s.photo_staging = vk::Buffer(s.ctx, bytes, 0, vk::MemoryKind::HostVisible, "face stats photo staging");
-        s.gradient = vk::Buffer(s.ctx, bytes, kStorage, vk::MemoryKind::DeviceLocal, "face stats gradient");
+        // Host-visible where the host may write it (a CPU device: the same memory).
+        s.gradient = vk::Buffer(s.ctx, bytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal,
+                                "face stats gradient");
         s.gradient_set.bindBuffer(shader::kGradientBindingPhoto, s.photo);
         s.gradient_set.bindBuffer(shader::kGradientBindingGradient, s.gradient);
         for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set}) {
@@ -198,6 +204,18 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
                                               static_cast<size_t>(bytes / sizeof(uint32_t))));
     host_photo.flush(0, bytes);
 
+    const bool host_gradient = !gradient.empty();
+    if (host_gradient) {
+        if (gradient.size() != static_cast<size_t>(photo.width) * static_cast<size_t>(photo.height))
+            throw Error(cat("photo statistics: expected a gradient image of ", photo.width, "x", photo.height,
+                            " values, got ", gradient.size()));
+        if (s.host_memory) {
+            std::memcpy(s.gradient.mapped(), gradient.data(), gradient.size_bytes());
+            s.gradient.flush(0, gradient.size_bytes());
+        } else {
+            vk::upload(s.ctx, s.gradient, gradient.data(), gradient.size_bytes());
+        }
+    }
     PhotoGradientPush push{};
     push.width = static_cast<uint32_t>(photo.width);
     push.height = static_cast<uint32_t>(photo.height);
@@ -211,6 +229,7 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
         }
         for (vk::Buffer& b : s.sums) vkCmdFillBuffer(cmd, b.handle(), 0, VK_WHOLE_SIZE, 0);
         vk::transferToComputeBarrier(cmd);
+        if (host_gradient) return;
         if (timer) timer->begin(cmd, "face stats gradient");
         s.gradient_pipeline.bind(cmd, s.gradient_set);
         s.gradient_pipeline.push(cmd, push);

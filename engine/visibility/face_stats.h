@@ -31,6 +31,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -89,7 +90,16 @@ public:
 
     // Uploads the photo (8-bit RGBA; 16-bit photos are reduced to 8 bits for
     // statistics), computes its gradient image and clears the accumulators.
-    void beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer = nullptr);
+    // `gradient`, when not empty, is the photo's gradient image already
+    // computed on the host (photoGradientCpu; one float per pixel), uploaded
+    // instead of running the gradient shader.
+    void beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer = nullptr,
+                    std::span<const float> gradient = {});
+    // Whether handing beginPhoto a host gradient is the faster way: on a CPU
+    // device (lavapipe) the gradient shader costs several times the same
+    // Sobel compiled for the host, which the photo stream's worker can run
+    // while the device works; elsewhere the shader is nearly free.
+    bool prefersHostGradient() const;
     // Accumulates one rasterized band (the rasterizer's current keys()). Blocks
     // until done. The rasterizer must keep this view's buffers (it must not
     // rasterize another view) until finishPhoto, which reads its camera

@@ -115,24 +115,66 @@ uint64_t packedPhotoBytes(const Photo& photo, uint64_t max_storage_buffer_range,
     return bytes;
 }
 
-std::vector<float> photoGradientCpu(const Photo& photo) {
-    const std::vector<uint32_t> texels = packPhotoRgba8(photo);
-    const int w = photo.width, h = photo.height;
-    std::vector<float> luminance(texels.size());
-    for (size_t i = 0; i < texels.size(); ++i) luminance[i] = shader::luminance8(texels[i]);
-    std::vector<float> out(texels.size());
-    for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-            glm::vec3 rows[3];
-            for (int dy = -1; dy <= 1; ++dy) {
-                const size_t row = static_cast<size_t>(std::clamp(y + dy, 0, h - 1)) * static_cast<size_t>(w);
-                for (int dx = -1; dx <= 1; ++dx)
-                    rows[dy + 1][dx + 1] = luminance[row + static_cast<size_t>(std::clamp(x + dx, 0, w - 1))];
-            }
-            out[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] =
-                shader::sobelMagnitude(rows[0], rows[1], rows[2]);
+void photoGradientCpu(const Photo& photo, std::vector<float>& out) {
+    const std::vector<uint32_t> packed = photo.bits == 8 ? std::vector<uint32_t>() : packPhotoRgba8(photo);
+    const size_t pixels = pixelCount(photo);
+    if (photo.bits == 8 && photo.rgba8.size() != 4 * pixels)
+        throw Error(cat("photo statistics: expected ", 4 * pixels, " 8-bit samples for a ", photo.width, "x",
+                        photo.height, " RGBA photo, got ", photo.rgba8.size()));
+    const size_t w = static_cast<size_t>(photo.width);
+    const int h = photo.height;
+    out.resize(pixels);
+    if (pixels == 0) return;
+    // Luminance of one row, from the packed texels (R in the low byte), as
+    // the shader computes it.
+    auto luminanceRow = [&](int y, std::vector<float>& row) {
+        const size_t first = static_cast<size_t>(y) * w;
+        if (photo.bits != 8) {
+            for (size_t x = 0; x < w; ++x) row[x] = shader::luminance8(packed[first + x]);
+            return;
         }
+        const uint8_t* p = photo.rgba8.data() + 4 * first;
+        for (size_t x = 0; x < w; ++x)
+            row[x] = shader::luminance8(uint32_t{p[4 * x]} | uint32_t{p[4 * x + 1]} << 8 | uint32_t{p[4 * x + 2]} << 16);
+    };
+    // Three rows of luminance slide down the photo; edges clamp.
+    std::vector<float> above(w), centre(w), below(w);
+    luminanceRow(0, centre);
+    above = centre;
+    for (int y = 0; y < h; ++y) {
+        if (y + 1 < h)
+            luminanceRow(y + 1, below);
+        else
+            below = centre;
+        float* row_out = out.data() + static_cast<size_t>(y) * w;
+        auto clamped = [&](size_t x) {
+            const size_t l = x == 0 ? 0 : x - 1, r = x + 1 < w ? x + 1 : w - 1;
+            row_out[x] = shader::sobelMagnitude(glm::vec3(above[l], above[x], above[r]),
+                                                glm::vec3(centre[l], centre[x], centre[r]),
+                                                glm::vec3(below[l], below[x], below[r]));
+        };
+        clamped(0);
+        // Interior columns: sobelMagnitude's arithmetic written out on plain
+        // floats, in its order, so the compiler vectorizes it (same values:
+        // no contraction in this module, and this file does not set errno
+        // for sqrt, see engine/CMakeLists.txt).
+        const float* a = above.data();
+        const float* c = centre.data();
+        const float* b = below.data();
+        for (size_t x = 1; x + 1 < w; ++x) {
+            const float gx = (a[x + 1] + 2.0f * c[x + 1] + b[x + 1]) - (a[x - 1] + 2.0f * c[x - 1] + b[x - 1]);
+            const float gy = (b[x - 1] + 2.0f * b[x] + b[x + 1]) - (a[x - 1] + 2.0f * a[x] + a[x + 1]);
+            row_out[x] = std::sqrt(gx * gx + gy * gy) * shader::kSobelNormalization;
+        }
+        if (w > 1) clamped(w - 1);
+        std::swap(above, centre);
+        std::swap(centre, below);
     }
+}
+
+std::vector<float> photoGradientCpu(const Photo& photo) {
+    std::vector<float> out;
+    photoGradientCpu(photo, out);
     return out;
 }
 

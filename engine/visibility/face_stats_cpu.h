@@ -45,6 +45,9 @@ uint64_t packedPhotoBytes(const Photo& photo, uint64_t max_storage_buffer_range,
 // Per photo pixel, the Sobel / 8 gradient magnitude of Rec. 709 luminance
 // (face_stats.h), clamp-to-edge; what photo_gradient.comp computes.
 std::vector<float> photoGradientCpu(const Photo& photo);
+// The same into `out` (resized; its capacity reused). What the pipeline runs
+// on a CPU device, on the decode worker (GpuFaceStats::beginPhoto).
+void photoGradientCpu(const Photo& photo, std::vector<float>& out);
 
 // Throws vktex::Error unless the photo's size is the camera's (naming both).
 void checkPhotoMatchesCamera(const Photo& photo, const Camera& camera);

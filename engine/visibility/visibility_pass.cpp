@@ -96,7 +96,12 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
 
     std::vector<PhotoToDecode> to_decode;
     for (size_t index : photos) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
-    PhotoStream stream(std::move(to_decode), options.prefetch_photos);
+    // On a CPU device the decode worker also computes each photo's gradient
+    // image (GpuFaceStats::prefersHostGradient).
+    PhotoPrepare prepare;
+    if (gpu && face_stats->prefersHostGradient())
+        prepare = [](DecodedPhoto& d) { photoGradientCpu(d.photo, d.gradient); };
+    PhotoStream stream(std::move(to_decode), options.prefetch_photos, std::move(prepare));
 
     VisibilityRun run;
     // Each photo's statistics (in face order), merged by face at the end.
@@ -121,7 +126,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         if (gpu) {
             timer->clear();
             t0 = Clock::now();
-            face_stats->beginPhoto(photo, camera, timer.get());
+            face_stats->beginPhoto(photo, camera, timer.get(), decoded.gradient);
             double raster_ms = 0;
             if (options.keep_buffers) {
                 result.buffer.width = view.frame.width;
@@ -156,7 +161,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         ++run.photos_processed;
         if (on_photo) on_photo(result);
         per_photo[n] = std::move(result.stats);
-        stream.recycle(std::move(decoded.photo));
+        stream.recycle(std::move(decoded));
     }
     run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
