@@ -292,8 +292,9 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.blend = options.blend;
         sampler_options.bicubic = options.bicubic;
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
-        GpuRasterizer rasterizer(context, raster_mesh);
-        vk::GpuTimer timer(context, 512);
+        // The sampler holds the owner maps now; the host copies come back
+        // after sampling (the largest arrays of the job: 4 bytes per texel).
+        for (AtlasPageMap& page : raster.pages) std::vector<uint32_t>().swap(page.owner);
         std::vector<size_t> needed;
         for (size_t index : photo_list)
             if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);
@@ -313,6 +314,9 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         });
         std::vector<PhotoToDecode> to_decode;
         for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+        {  // the photos, their buffers and the rasterizer go before the pages come down
+        GpuRasterizer rasterizer(context, raster_mesh);
+        vk::GpuTimer timer(context, 512);
         PhotoStream stream(std::move(to_decode), options.prefetch_photos);
         RasterOptions raster_options;
         raster_options.cull_back_faces = options.cull_back_faces;
@@ -333,9 +337,13 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             report.photos[needed[n]].used = true;
             stream.recycle(std::move(decoded));
         }
+        }
         progress.update("texel sampling", needed.size(), needed.size(), "");
         progress.finish("texel sampling");
-        for (size_t k = 0; k < layout.page_sizes.size(); ++k) page_texels.push_back(sampler.downloadPage(k));
+        for (size_t k = 0; k < layout.page_sizes.size(); ++k) {
+            raster.pages[k].owner = sampler.takeOwner(k);
+            page_texels.push_back(sampler.downloadPage(k));
+        }
     }
     sample_clock.done();
 

@@ -359,6 +359,8 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
                         " outside the ideal frame of ", s.frame_height, " rows"));
     bool map_built = false;
+    for (Impl::Page& page : s.pages)
+        if (!page.owner.valid()) throw Error("texel sampling: sampleBand called after the owner maps were taken");
     for (Impl::Page& page : s.pages) {
         if (s.current_photo >= page.tiles_of_photo.size()) continue;
         const std::vector<uint32_t>& tiles = page.tiles_of_photo[s.current_photo];
@@ -402,6 +404,24 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
             if (timer) timer->end(cmd, "texel sample");
         });
     }
+}
+
+std::vector<uint32_t> GpuTexelSampler::takeOwner(size_t page) {
+    Impl& s = *m_impl;
+    if (page >= s.pages.size()) throw Error(cat("texel sampler: no atlas page ", page));
+    Impl::Page& p = s.pages[page];
+    if (!p.owner.valid()) throw Error(cat("texel sampler: the owner map of page ", page, " was already taken"));
+    const size_t texels = static_cast<size_t>(p.width) * p.height;
+    std::vector<uint32_t> out;
+    if (!s.host_memory) {
+        out = vk::downloadVector<uint32_t>(s.ctx, p.owner, texels);
+    } else {
+        // Written by the host once, never by a shader: no barrier needed.
+        const auto* src = reinterpret_cast<const uint32_t*>(p.owner.mapped());
+        out.assign(src, src + texels);
+    }
+    p.owner = vk::Buffer();  // no dispatch is pending: every one ended with a fence wait
+    return out;
 }
 
 std::vector<uint32_t> GpuTexelSampler::downloadPage(size_t page) const {

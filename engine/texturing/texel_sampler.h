@@ -97,6 +97,11 @@ public:
     void sampleBand(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer = nullptr);
     // Packed RGBA8 texels with alpha codes (texturing/atlas_fill.h).
     std::vector<uint32_t> downloadPage(size_t page) const;
+    // Hands back the page's owner map as uploaded and frees the sampler's
+    // copy, so the caller can drop its own while sampling (the largest
+    // arrays of a job: 4 bytes per texel) and take it back after. Sampling
+    // afterwards is a vktex::Error.
+    std::vector<uint32_t> takeOwner(size_t page);
 
     // Texel-tile work of a photo (for reports and benchmarks).
     uint64_t tilesOfPhoto(uint32_t photo) const;
