@@ -242,6 +242,19 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     select_clock.done();
 
+    // Each face's chosen view colour (the fill's fallback), then the
+    // statistics go: they are the job's largest array until the atlas.
+    std::vector<glm::vec3> colours(mesh.faces.size(), glm::vec3(0.0f));
+    std::vector<uint8_t> known(mesh.faces.size(), 0);
+    if (options.visibility == VisibilityMethod::ZBuffer)
+        for (size_t f = 0; f < mesh.faces.size(); ++f) {
+            const uint32_t s = selection.chosen_stats[f];
+            if (s == ViewSelection::kNoPhoto) continue;
+            colours[f] = vis_stats[s].mean_colour * quality.gains[vis_stats[s].photo];
+            known[f] = 1;
+        }
+    std::vector<FaceViewStats>().swap(vis_stats);
+
     // ---- Charts and atlas.
     StageClock chart_clock(report, "charts");
     report.non_manifold_edges = adjacency.non_manifold_edges;
@@ -362,15 +375,9 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     const FaceCoverage coverage = faceCoverage(raster, page_texels, mesh.faces.size());
     report.faces_textured = coverage.complete;
     report.faces_partial = coverage.partial;
-    std::vector<glm::vec3> colours(mesh.faces.size(), glm::vec3(0.0f));
-    std::vector<uint8_t> known(mesh.faces.size(), 0);
     if (options.visibility == VisibilityMethod::ZBuffer) {
-        for (size_t f = 0; f < mesh.faces.size(); ++f) {
-            const uint32_t s = selection.chosen_stats[f];
-            if (s == ViewSelection::kNoPhoto || charts.chart_photo[f] == ViewSelection::kNoPhoto) continue;
-            colours[f] = vis_stats[s].mean_colour * quality.gains[vis_stats[s].photo];
-            known[f] = 1;
-        }
+        for (size_t f = 0; f < mesh.faces.size(); ++f)
+            if (charts.chart_photo[f] == ViewSelection::kNoPhoto) known[f] = 0;
     } else {
         // The other methods never look at the photos: a face's colour is the
         // mean of its own sampled texels.
