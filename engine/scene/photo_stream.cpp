@@ -18,8 +18,10 @@ DecodedPhoto decodePhoto(const PhotoToDecode& photo, DecodedPhoto reuse, const P
     out.masked_pixels = 0;
     loadPhotoInto(photo.path, out.photo);
     if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
-    if (prepare) prepare(out);
     out.decode_ms = msSince(t0);
+    const auto t1 = Clock::now();
+    if (prepare) prepare(out);
+    out.prepare_ms = prepare ? msSince(t1) : 0.0;
     return out;
 }
 

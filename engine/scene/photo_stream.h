@@ -25,7 +25,8 @@ struct PhotoToDecode {
 
 struct DecodedPhoto {
     Photo photo;
-    double decode_ms = 0;       // wall time of the decode + mask (+ prepare) on the worker
+    double decode_ms = 0;       // wall time of the decode + mask on the worker
+    double prepare_ms = 0;      // wall time of the prepare step after it
     size_t masked_pixels = 0;
     // Filled by the stream's prepare step where the consumer asks for it
     // (visibility on a CPU device: the photo's gradient image).
