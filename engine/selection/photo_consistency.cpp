@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <future>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -20,6 +21,8 @@ namespace {
 // bin, independent of summation order.
 constexpr double kResidualRange = 2.0;
 constexpr size_t kResidualBins = 512;
+// Face ranges worked on side by side (fixed, so the split never depends on the machine).
+constexpr size_t kThreads = 2;
 
 struct FaceRange {
     size_t begin = 0, end = 0;  // entries [begin, end) of the input
@@ -100,6 +103,11 @@ public:
         ++m_counts[photo];
     }
     uint32_t count(uint32_t photo) const { return m_counts[photo]; }
+    // Adds another range's counts (integers: the order does not matter).
+    void merge(const ResidualHistograms& other) {
+        for (size_t i = 0; i < m_bins.size(); ++i) m_bins[i] += other.m_bins[i];
+        for (size_t i = 0; i < m_counts.size(); ++i) m_counts[i] += other.m_counts[i];
+    }
     // Centre of the bin holding the lower median, per channel.
     glm::dvec3 median(uint32_t photo) const {
         glm::dvec3 m(0.0);
@@ -142,77 +150,114 @@ ConsistencyResult rejectInconsistentPhotos(const std::vector<FaceViewStats>& sta
     }
     const auto checked = [&](const FaceRange& f) { return f.voters >= options.min_photos; };
 
+    // Steps 2 to 4 treat each face on its own: the faces are split into
+    // kThreads fixed ranges run side by side, and what the ranges produce
+    // (integer histogram counts, rejections in face order) is combined in
+    // range order, so the result does not depend on the scheduling.
+    const auto ranges = [&](auto&& work) {
+        std::array<size_t, kThreads + 1> cut{};
+        for (size_t t = 0; t <= kThreads; ++t) cut[t] = faces.size() * t / kThreads;
+        std::array<std::future<void>, kThreads - 1> others;
+        for (size_t t = 1; t < kThreads; ++t)
+            others[t - 1] = std::async(std::launch::async, [&, t] { work(t, cut[t], cut[t + 1]); });
+        work(size_t{0}, cut[0], cut[1]);
+        for (auto& other : others) other.get();
+    };
+
     // 2. Exposure offsets, per photo and channel, relative to the face medians.
     std::vector<glm::dvec3> offset(photo_count, glm::dvec3(0.0));
     std::vector<uint8_t> measured(photo_count, 0);
-    std::vector<glm::dvec3> points;
-    std::vector<double> scratch;
     for (int pass = 0; pass < kExposurePasses; ++pass) {
-        ResidualHistograms histograms(photo_count);
-        for (const FaceRange& f : faces) {
-            if (!checked(f)) continue;
-            points.clear();
-            for (size_t i = f.begin; i < f.end; ++i)
-                if (voter[i]) points.push_back(q[i] - offset[stats[i].photo]);
-            const glm::dvec3 m = channelMedian(points, scratch);
-            for (size_t i = f.begin, k = 0; i < f.end; ++i)
-                if (voter[i]) histograms.add(stats[i].photo, points[k++] - m);
-        }
+        std::vector<ResidualHistograms> histograms(kThreads, ResidualHistograms(photo_count));
+        ranges([&](size_t t, size_t begin, size_t end) {
+            std::vector<glm::dvec3> points;
+            std::vector<double> scratch;
+            for (size_t k = begin; k < end; ++k) {
+                const FaceRange& f = faces[k];
+                if (!checked(f)) continue;
+                points.clear();
+                for (size_t i = f.begin; i < f.end; ++i)
+                    if (voter[i]) points.push_back(q[i] - offset[stats[i].photo]);
+                const glm::dvec3 m = channelMedian(points, scratch);
+                for (size_t i = f.begin, j = 0; i < f.end; ++i)
+                    if (voter[i]) histograms[t].add(stats[i].photo, points[j++] - m);
+            }
+        });
+        for (size_t t = 1; t < kThreads; ++t) histograms[0].merge(histograms[t]);
         for (uint32_t p = 0; p < photo_count; ++p) {
-            measured[p] = histograms.count(p) >= options.min_exposure_faces ? 1 : 0;
-            if (measured[p]) offset[p] += histograms.median(p);
+            measured[p] = histograms[0].count(p) >= options.min_exposure_faces ? 1 : 0;
+            if (measured[p]) offset[p] += histograms[0].median(p);
         }
     }
 
     // 3. and 4. Consensus per face, then rejection.
-    ConsistencyResult result;
-    result.rejected_per_photo.assign(photo_count, 0);
     const double sigma = options.max_distance * kKernelSigmaRatio;
     const auto deadZone = [&](uint32_t photo) { return measured[photo] ? 0.0 : options.exposure_allowance; };
-    std::vector<double> dead;
-    for (const FaceRange& f : faces) {
-        if (!checked(f)) continue;
-        ++result.faces_checked;
-        points.clear();
-        dead.clear();
-        for (size_t i = f.begin; i < f.end; ++i)
-            if (voter[i]) {
-                points.push_back(q[i] - offset[stats[i].photo]);
-                dead.push_back(deadZone(stats[i].photo));
+    struct RangeResult {
+        std::vector<size_t> rejected;
+        std::vector<uint32_t> rejected_per_photo;
+        size_t faces_checked = 0, faces_without_consensus = 0, faces_with_rejections = 0;
+    };
+    std::vector<RangeResult> parts(kThreads);
+    ranges([&](size_t t, size_t begin, size_t end) {
+        RangeResult& part = parts[t];
+        part.rejected_per_photo.assign(photo_count, 0);
+        std::vector<glm::dvec3> points;
+        std::vector<double> scratch, dead;
+        for (size_t r = begin; r < end; ++r) {
+            const FaceRange& f = faces[r];
+            if (!checked(f)) continue;
+            ++part.faces_checked;
+            points.clear();
+            dead.clear();
+            for (size_t i = f.begin; i < f.end; ++i)
+                if (voter[i]) {
+                    points.push_back(q[i] - offset[stats[i].photo]);
+                    dead.push_back(deadZone(stats[i].photo));
+                }
+            glm::dvec3 mode = channelMedian(points, scratch);
+            for (int it = 0; it < kMaxShiftIterations; ++it) {
+                glm::dvec3 sum(0.0);
+                double weight = 0.0;
+                for (size_t k = 0; k < points.size(); ++k) {
+                    const double d = distance(points[k], mode, dead[k]) / sigma;
+                    const double w = std::exp(-0.5 * d * d);
+                    sum += w * points[k];
+                    weight += w;
+                }
+                if (!(weight > 0.0)) break;  // every voter far out of the kernel: stay at the median
+                const glm::dvec3 next = sum / weight;
+                const double shift = glm::length(next - mode);
+                mode = next;
+                if (shift < kShiftConvergence) break;
             }
-        glm::dvec3 mode = channelMedian(points, scratch);
-        for (int it = 0; it < kMaxShiftIterations; ++it) {
-            glm::dvec3 sum(0.0);
-            double weight = 0.0;
-            for (size_t k = 0; k < points.size(); ++k) {
-                const double d = distance(points[k], mode, dead[k]) / sigma;
-                const double w = std::exp(-0.5 * d * d);
-                sum += w * points[k];
-                weight += w;
+            size_t support = 0;
+            for (size_t k = 0; k < points.size(); ++k)
+                if (distance(points[k], mode, dead[k]) <= options.max_distance) ++support;
+            if (2 * support <= points.size()) {
+                ++part.faces_without_consensus;
+                continue;
             }
-            if (!(weight > 0.0)) break;  // every voter far out of the kernel: stay at the median
-            const glm::dvec3 next = sum / weight;
-            const double shift = glm::length(next - mode);
-            mode = next;
-            if (shift < kShiftConvergence) break;
-        }
-        size_t support = 0;
-        for (size_t k = 0; k < points.size(); ++k)
-            if (distance(points[k], mode, dead[k]) <= options.max_distance) ++support;
-        if (2 * support <= points.size()) {
-            ++result.faces_without_consensus;
-            continue;
-        }
-        bool any = false;
-        for (size_t i = f.begin; i < f.end; ++i) {
-            const uint32_t p = stats[i].photo;
-            if (voter[i] && distance(q[i] - offset[p], mode, deadZone(p)) > options.max_distance) {
-                result.rejected.push_back(i);
-                ++result.rejected_per_photo[p];
-                any = true;
+            bool any = false;
+            for (size_t i = f.begin; i < f.end; ++i) {
+                const uint32_t p = stats[i].photo;
+                if (voter[i] && distance(q[i] - offset[p], mode, deadZone(p)) > options.max_distance) {
+                    part.rejected.push_back(i);
+                    ++part.rejected_per_photo[p];
+                    any = true;
+                }
             }
+            if (any) ++part.faces_with_rejections;
         }
-        if (any) ++result.faces_with_rejections;
+    });
+    ConsistencyResult result;
+    result.rejected_per_photo.assign(photo_count, 0);
+    for (const RangeResult& part : parts) {
+        result.rejected.insert(result.rejected.end(), part.rejected.begin(), part.rejected.end());
+        for (size_t p = 0; p < photo_count; ++p) result.rejected_per_photo[p] += part.rejected_per_photo[p];
+        result.faces_checked += part.faces_checked;
+        result.faces_without_consensus += part.faces_without_consensus;
+        result.faces_with_rejections += part.faces_with_rejections;
     }
 
     result.rejected_pairs = result.rejected.size();
