@@ -328,28 +328,28 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         std::vector<PhotoToDecode> to_decode;
         for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
         {  // the photos, their buffers and the rasterizer go before the pages come down
-        GpuRasterizer rasterizer(context, raster_mesh);
-        vk::GpuTimer timer(context, 512);
-        PhotoStream stream(std::move(to_decode), options.prefetch_photos);
-        RasterOptions raster_options;
-        raster_options.cull_back_faces = options.cull_back_faces;
-        for (size_t n = 0; n < needed.size(); ++n) {
-            const ScenePhoto& scene_photo = scene.photos[needed[n]];
-            const ColmapImage& image = scene.model.images[scene_photo.image_index];
-            const Camera& camera = scene.model.cameraOf(image);
-            progress.update("texel sampling", n, needed.size(), image.name);
-            DecodedPhoto decoded = stream.next();
-            const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
-            timer.clear();
-            sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
-            for (const RasterBand& band : rasterizer.bands(view.frame)) {
-                rasterizer.rasterizeBand(view, band, &timer);
-                sampler.sampleBand(rasterizer.keys(), band, &timer);
+            GpuRasterizer rasterizer(context, raster_mesh);
+            vk::GpuTimer timer(context, 512);
+            PhotoStream stream(std::move(to_decode), options.prefetch_photos);
+            RasterOptions raster_options;
+            raster_options.cull_back_faces = options.cull_back_faces;
+            for (size_t n = 0; n < needed.size(); ++n) {
+                const ScenePhoto& scene_photo = scene.photos[needed[n]];
+                const ColmapImage& image = scene.model.images[scene_photo.image_index];
+                const Camera& camera = scene.model.cameraOf(image);
+                progress.update("texel sampling", n, needed.size(), image.name);
+                DecodedPhoto decoded = stream.next();
+                const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
+                timer.clear();
+                sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
+                for (const RasterBand& band : rasterizer.bands(view.frame)) {
+                    rasterizer.rasterizeBand(view, band, &timer);
+                    sampler.sampleBand(rasterizer.keys(), band, &timer);
+                }
+                sample_clock.addGpu(timer.millis());
+                report.photos[needed[n]].used = true;
+                stream.recycle(std::move(decoded));
             }
-            sample_clock.addGpu(timer.millis());
-            report.photos[needed[n]].used = true;
-            stream.recycle(std::move(decoded));
-        }
         }
         progress.update("texel sampling", needed.size(), needed.size(), "");
         progress.finish("texel sampling");

@@ -45,15 +45,14 @@ struct FileCloser {
 
 }  // namespace
 
-bool looksLikeJpeg(const std::filesystem::path& file) {
-    std::unique_ptr<std::FILE, FileCloser> f(std::fopen(file.c_str(), "rb"));
-    unsigned char magic[3] = {};
-    return f && std::fread(magic, 1, 3, f.get()) == 3 && magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF;
-}
-
 JpegDecode decodeJpegRgba(const std::filesystem::path& file, std::vector<uint8_t>& rgba, int& width, int& height) {
     std::unique_ptr<std::FILE, FileCloser> f(std::fopen(file.c_str(), "rb"));
-    if (!f) throw Error(cat(file.string(), ": cannot read image: cannot open the file"));
+    // Not readable or not a JPEG (no FF D8 FF start-of-image marker): the
+    // caller's general reader names the reason.
+    unsigned char magic[3] = {};
+    if (!f || std::fread(magic, 1, 3, f.get()) != 3 || magic[0] != 0xFF || magic[1] != 0xD8 || magic[2] != 0xFF ||
+        std::fseek(f.get(), 0, SEEK_SET) != 0)
+        return JpegDecode::NotHandled;
     jpeg_decompress_struct info{};
     ErrorManager err;
     info.err = jpeg_std_error(&err.base);

@@ -15,15 +15,13 @@
 
 namespace vktex {
 
-// Whether the file starts with a JPEG start-of-image marker (FF D8 FF).
-bool looksLikeJpeg(const std::filesystem::path& file);
-
 enum class JpegDecode { Done, NotHandled };
 
 // Decodes `file` into `rgba` (resized to 4 * width * height; its capacity is
-// reused), alpha 255, and sets width and height. NotHandled (nothing decoded)
-// for colour spaces other than grey, YCbCr and RGB (CMYK, YCCK), which the
-// caller leaves to OpenImageIO. Throws vktex::Error naming the file and
+// reused), alpha 255, and sets width and height. NotHandled (nothing touched)
+// for a file that cannot be opened or does not start with a JPEG marker, and
+// for colour spaces other than grey, YCbCr and RGB (CMYK, YCCK): the caller
+// leaves those to OpenImageIO. Throws vktex::Error naming the file and
 // libjpeg's message for anything libjpeg reports, warnings included (a
 // truncated or corrupt photo is not textured from).
 JpegDecode decodeJpegRgba(const std::filesystem::path& file, std::vector<uint8_t>& rgba, int& width, int& height);

@@ -117,18 +117,10 @@ Photo loadPhoto(const std::filesystem::path& file) {
 }
 
 void loadPhotoInto(const std::filesystem::path& file, Photo& p) {
-    if (looksLikeJpeg(file)) {
-        std::vector<uint8_t> pixels = std::move(p.rgba8);
-        int width = 0, height = 0;
-        if (decodeJpegRgba(file, pixels, width, height) == JpegDecode::Done) {
-            p.width = width;
-            p.height = height;
-            p.bits = 8;
-            p.rgba8 = std::move(pixels);
-            p.rgba16.clear();
-            return;
-        }
-        p.rgba8 = std::move(pixels);
+    if (decodeJpegRgba(file, p.rgba8, p.width, p.height) == JpegDecode::Done) {
+        p.bits = 8;
+        p.rgba16.clear();
+        return;
     }
     auto in = openInput(file);
     p.width = in->spec().width;
