@@ -59,8 +59,17 @@ void main() {
         acc_count = 0u;
         uint current = kNoFace;
         vec3 normal = vec3(0.0f);
+        // The row's keys slide through registers: each is loaded once as the
+        // right neighbour and then serves as the pixel and the left neighbour.
+        const uint row_start = row * pc.frame_width;
+        uint64_t left = x0 > 0u ? keys[row_start + x0 - 1u] : kEmptyKey;
+        uint64_t right = keys[row_start + x0];
         for (uint x = x0; x < x1; ++x) {
-            const uint64_t key = keys[row * pc.frame_width + x];
+            const uint64_t key = right;
+            const uint64_t key_left = left;
+            const uint i = row_start + x;
+            right = x + 1u < pc.frame_width ? keys[i + 1u] : kEmptyKey;
+            left = key;
             const uint face = keyFace(key);
             if (key == kEmptyKey || face >= pc.face_count) continue;
             if (face != current) {
@@ -71,13 +80,15 @@ void main() {
             const vec2 ideal = idealPixelToNormalized(pc.camera, vec2(float(x) + 0.5f, py));
             const vec2 pos = normalizedToPhotoPixel(pc.camera, ideal);
             if (!insidePhoto(pos, pc.photo_width, pc.photo_height)) continue;
-            if (maskedTexel(photo[nearestTexel(pos, pc.photo_width)])) continue;
             const BilinearTaps t = bilinearTaps(pos, pc.photo_width, pc.photo_height);
-            const vec3 colour = bilerpRgb8(photo[t.i00], photo[t.i10], photo[t.i01], photo[t.i11], t.tx, t.ty);
+            const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
+            // The texel containing pos is one of the four taps (nearestTexel:
+            // the second column/row exactly when the weight is >= 1/2).
+            if (maskedTexel(t.ty >= 0.5f ? (t.tx >= 0.5f ? t11 : t01) : (t.tx >= 0.5f ? t10 : t00))) continue;
+            const vec3 colour = bilerpRgb8(t00, t10, t01, t11, t.tx, t.ty);
             const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
-            const uint i = row * pc.frame_width + x;
-            const bool inside = (x == 0u || sameSurface(key, keys[i - 1u], pc.depth_tolerance)) &&
-                                (x + 1u == pc.frame_width || sameSurface(key, keys[i + 1u], pc.depth_tolerance)) &&
+            const bool inside = (x == 0u || sameSurface(key, key_left, pc.depth_tolerance)) &&
+                                (x + 1u == pc.frame_width || sameSurface(key, right, pc.depth_tolerance)) &&
                                 (row == 0u || sameSurface(key, keys[i - pc.frame_width], pc.depth_tolerance)) &&
                                 (row + 1u == pc.band_rows || sameSurface(key, keys[i + pc.frame_width], pc.depth_tolerance));
             if (inside) acc_gmi += toFixed(g);

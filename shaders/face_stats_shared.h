@@ -300,10 +300,21 @@ VKTEX_FN bool subpixelDepthPasses(float centroid_z, uint64_t key, float toleranc
 }
 
 // A sample (>= 0, see kFixedScale) in fixed point, truncated.
-VKTEX_FN uint64_t toFixed(float v) {
-    VKTEX_PRECISE float s = v * kFixedScale;
-    return uint64_t(s);
+#ifdef __cplusplus
+inline uint64_t toFixed(float v) { return uint64_t(v * kFixedScale); }
+#else
+// The same integer as uint64_t(v * kFixedScale), without the float -> uint64
+// conversion, which CPU devices without AVX-512 run lane by lane: s < 2^33 is
+// split at 2^16 into two parts that convert exactly as int32. hi * 2^16 and
+// s - hi * 2^16 are exact (s is a multiple of its ulp, which divides 2^16
+// whenever s >= 2^16; below that hi = 0), and lo < 2^16 truncates as s would.
+uint64_t toFixed(float v) {
+    precise float s = v * kFixedScale;
+    precise float hi = floor(s * (1.0f / 65536.0f));
+    precise float lo = s - hi * 65536.0f;
+    return (uint64_t(int(hi)) << 16) + uint64_t(int(lo));
 }
+#endif
 
 #ifdef __cplusplus
 }  // namespace vktex::shader
