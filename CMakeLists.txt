@@ -17,7 +17,9 @@ endif()
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
-find_package(JPEG REQUIRED)  # libjpeg-turbo: the photo decoder (engine/scene/jpeg_decode.h)
+find_package(JPEG REQUIRED)  # libjpeg-turbo: JPEG decoding and encoding (engine/image/jpeg_*.h)
+find_package(PNG REQUIRED)   # libpng: PNG decoding (engine/image/png_decode.h)
+find_package(ZLIB REQUIRED)  # zlib: PNG encoding (engine/image/png_encode.h)
 # Debian 12's OpenImageIO package names /usr/include/opencv4 among its include
 # directories although OpenCV is only an optional dependency; drop directories that
 # do not exist so CMake does not refuse the imported target.

@@ -24,8 +24,21 @@ endfunction()
 vktex_engine_module(core PUBLIC_DEPS glm::glm)
 target_compile_definitions(vktex_core PUBLIC GLM_FORCE_XYZW_ONLY VKTEX_VERSION="${PROJECT_VERSION}")
 vktex_engine_module(vk PUBLIC_DEPS vktex_core Vulkan::Vulkan PRIVATE_DEPS vktex_shader_headers)
-vktex_engine_module(scene PUBLIC_DEPS vktex_core
-  PRIVATE_DEPS OpenImageIO::OpenImageIO JPEG::JPEG TinyGLTF::TinyGLTF Eigen3::Eigen)
+# Image files: PNG (libpng, zlib) and JPEG (libjpeg-turbo) codecs of its own,
+# every other format through libvktex_oiio.so, an OpenImageIO module opened
+# only when such a file comes along (image/oiio_plugin_api.h says why).
+vktex_engine_module(image PUBLIC_DEPS vktex_core PRIVATE_DEPS PNG::PNG ZLIB::ZLIB JPEG::JPEG ${CMAKE_DL_LIBS})
+add_library(vktex_oiio MODULE oiio_plugin/oiio_module.cpp)
+target_include_directories(vktex_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vktex_oiio PRIVATE vktex_warnings OpenImageIO::OpenImageIO)
+set_target_properties(vktex_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY
+  ${CMAKE_BINARY_DIR}/lib)
+# Found in the build tree by absolute path (image/oiio_plugin.h has the search
+# order), and built whenever anything that may open it is.
+target_compile_definitions(vktex_image PRIVATE VKTEX_OIIO_PLUGIN_BUILD_PATH="$<TARGET_FILE:vktex_oiio>")
+add_dependencies(vktex_image vktex_oiio)
+
+vktex_engine_module(scene PUBLIC_DEPS vktex_core vktex_image PRIVATE_DEPS TinyGLTF::TinyGLTF Eigen3::Eigen)
 
 # The CPU reference rasterizer must round exactly like the shaders.
 vktex_engine_module(visibility STRICT_FP PUBLIC_DEPS vktex_scene vktex_vk PRIVATE_DEPS vktex_shader_headers)
@@ -43,8 +56,7 @@ vktex_engine_module(texturing STRICT_FP PUBLIC_DEPS vktex_atlas vktex_visibility
 # Colour adjustment of the sampled atlas (seam levelling).
 vktex_engine_module(colour PUBLIC_DEPS vktex_texturing vktex_atlas PRIVATE_DEPS Eigen3::Eigen vktex_shader_headers)
 # Files out: visibility images, textured models (glTF, OBJ), reports.
-vktex_engine_module(output PUBLIC_DEPS vktex_visibility vktex_scene
-  PRIVATE_DEPS OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)
+vktex_engine_module(output PUBLIC_DEPS vktex_visibility vktex_scene vktex_image PRIVATE_DEPS TinyGLTF::TinyGLTF)
 # The whole texturing job, stage after stage.
 vktex_engine_module(pipeline PUBLIC_DEPS vktex_texturing vktex_colour vktex_output vktex_selection vktex_atlas)
 # Rendering a textured model from a photo's camera (virtual rephotography).
@@ -52,5 +64,5 @@ vktex_engine_module(render PUBLIC_DEPS vktex_visibility vktex_scene)
 
 # Everything, for the CLI.
 add_library(vktex_engine INTERFACE)
-target_link_libraries(vktex_engine INTERFACE vktex_core vktex_vk vktex_scene vktex_visibility
+target_link_libraries(vktex_engine INTERFACE vktex_core vktex_vk vktex_image vktex_scene vktex_visibility
   vktex_selection vktex_atlas vktex_texturing vktex_colour vktex_output vktex_pipeline vktex_render)

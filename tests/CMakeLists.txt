@@ -41,3 +41,10 @@ endforeach()
 
 # The photo tests compare the engine's JPEG decoder with OpenImageIO's reader.
 target_link_libraries(test_scene_photo PRIVATE OpenImageIO::OpenImageIO)
+
+# The image codec tests compare with OpenImageIO's readers, write PNG layouts
+# with libpng itself, and load the OpenImageIO module by path (libpng stands in
+# for a shared library that is not the module).
+target_link_libraries(test_image_codecs PRIVATE OpenImageIO::OpenImageIO PNG::PNG)
+target_compile_definitions(test_image_codecs PRIVATE VKTEX_TEST_OIIO_MODULE="$<TARGET_FILE:vktex_oiio>"
+  VKTEX_TEST_NOT_A_MODULE="$<TARGET_FILE:PNG::PNG>")

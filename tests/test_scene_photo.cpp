@@ -291,10 +291,9 @@ TEST_F(PhotoTest, GarbageFileIsAnErrorNamingIt) {
 TEST_F(PhotoTest, TruncatedFileIsAnErrorNamingIt) {
     const int w = 64, h = 64;
     const std::vector<uint8_t> px = noise(size_t{3} * w * h);
-    // PNG is detected too, but OpenImageIO 2.4's PNG reader leaks a string when
-    // libpng longjmps out of a truncated IDAT (LeakSanitizer flags it), so the
-    // sanitizer build only exercises JPEG and TIFF here.
-    for (const char* name : {"cut.jpg", "cut.tif"}) {
+    // PNG and JPEG through the engine's own decoders, TIFF through the
+    // OpenImageIO module.
+    for (const char* name : {"cut.jpg", "cut.png", "cut.tif"}) {
         const fs::path whole = dir_ / (std::string("whole_") + name);
         vktex::writeImageFile(whole, w, h, 3, 8, px.data());
         const std::string bytes = readBytes(whole);

@@ -1,8 +1,5 @@
 #include "output/page_images.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -10,54 +7,34 @@
 #include <thread>
 
 #include "core/error.h"
+#include "image/jpeg_encode.h"
+#include "image/png_encode.h"
 
 namespace vktex::detail {
 namespace {
 
 // PNG pages: atlas pages are large (16 MP and more) and mostly photographic.
 // Measured on 16 MP pages tiled from the test photos, zlib level 3 with the
-// "Up" row filter alone encodes 1.3x (noisy photos) to 2.7x (clean renders)
-// faster than libpng's default adaptive filtering, for files 2-6% larger;
-// level 6 costs 2.5x the time of level 3 for 5% less.
+// "Up" row filter alone (image/png_encode.h) encodes 1.3x (noisy photos) to
+// 2.7x (clean renders) faster than libpng's default adaptive filtering, for
+// files 2-6% larger; level 6 costs 2.5x the time of level 3 for 5% less.
 constexpr int kPngCompressionLevel = 3;
-constexpr int kPngFilterUp = 0x20;  // libpng's PNG_FILTER_UP (png.h is not included for one constant)
 constexpr int kMinJpegQuality = 1, kMaxJpegQuality = 100;
 constexpr int kChannels = 3;
 
-// OpenImageIO error strings may hold several newline-separated messages.
-std::string tidy(std::string reason) {
-    while (!reason.empty() && (reason.back() == '\n' || reason.back() == ' ')) reason.pop_back();
-    for (char& c : reason)
-        if (c == '\n') c = ';';
-    return reason.empty() ? std::string("unknown OpenImageIO error") : reason;
-}
-
-std::vector<unsigned char> encodePage(const RgbImage& page, size_t index, const ModelWriteOptions& options) {
-    // The name only picks the encoder; the bytes go to `bytes` through the proxy.
-    const std::string name = cat("page", pageExtension(options.format));
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    auto out = OIIO::ImageOutput::create(name);
-    if (!out)
-        throw Error(cat("page ", index, ": no ", pageMimeType(options.format), " encoder: ", tidy(OIIO::geterror())));
-    if (!out->supports("ioproxy") || !out->set_ioproxy(&proxy))
-        throw Error(cat("page ", index, ": the ", pageMimeType(options.format),
-                        " encoder cannot write to memory (OpenImageIO without I/O proxy support)"));
-    OIIO::ImageSpec spec(page.width, page.height, kChannels, OIIO::TypeDesc::UINT8);
-    if (options.format == AtlasFormat::Png) {
-        spec.attribute("png:compressionLevel", kPngCompressionLevel);
-        spec.attribute("png:filter", kPngFilterUp);
-    } else {
-        spec.attribute("Compression", cat("jpeg:", options.jpeg_quality));
+std::vector<unsigned char> encodePage(const RgbImage& page, size_t index, const ModelWriteOptions& options,
+                                      int png_threads) {
+    try {
+        if (options.format == AtlasFormat::Png) {
+            PngEncodeOptions png;
+            png.level = kPngCompressionLevel;
+            png.threads = png_threads;
+            return encodePng(page.rgb.data(), page.width, page.height, kChannels, 8, png);
+        }
+        return encodeJpeg(page.rgb.data(), page.width, page.height, kChannels, options.jpeg_quality);
+    } catch (const Error& e) {
+        throw Error(cat("page ", index, ": cannot encode: ", e.what()));
     }
-    if (!out->open(name, spec)) throw Error(cat("page ", index, ": cannot encode: ", tidy(out->geterror())));
-    if (!out->write_image(OIIO::TypeDesc::UINT8, page.rgb.data())) {
-        const std::string reason = tidy(out->geterror());
-        out->close();
-        throw Error(cat("page ", index, ": cannot encode: ", reason));
-    }
-    if (!out->close()) throw Error(cat("page ", index, ": cannot encode: ", tidy(out->geterror())));
-    return bytes;
 }
 
 }  // namespace
@@ -73,17 +50,21 @@ std::vector<std::vector<unsigned char>> encodePages(const std::vector<RgbImage>&
                         options.jpeg_quality));
     std::vector<std::vector<unsigned char>> encoded(pages.size());
     std::vector<std::exception_ptr> failures(pages.size());
+    // Pages side by side, and the cores left over for the bands of each PNG
+    // (its encoder's output does not depend on its thread count either).
+    const size_t hardware = std::max(1u, std::thread::hardware_concurrency());
+    const size_t threads = std::min<size_t>(pages.size(), hardware);
+    const int png_threads = static_cast<int>(std::max<size_t>(1, hardware / std::max<size_t>(1, threads)));
     std::atomic<size_t> next{0};
     auto work = [&] {
         for (size_t i = next.fetch_add(1); i < pages.size(); i = next.fetch_add(1)) {
             try {
-                encoded[i] = encodePage(pages[i], i, options);
+                encoded[i] = encodePage(pages[i], i, options, png_threads);
             } catch (...) {
                 failures[i] = std::current_exception();
             }
         }
     };
-    const size_t threads = std::min<size_t>(pages.size(), std::max(1u, std::thread::hardware_concurrency()));
     std::vector<std::thread> pool;
     for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
     work();

@@ -13,7 +13,7 @@
 
 namespace vktex::gltf_read {
 
-// tinygltf and OpenImageIO messages are newline-separated lines; errors are one line.
+// tinygltf and image decoder messages are newline-separated lines; errors are one line.
 std::string oneLine(std::string s);
 
 struct ByteRange {

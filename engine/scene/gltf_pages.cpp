@@ -1,14 +1,13 @@
 #include "scene/gltf_pages.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 
 #include "core/error.h"
+#include "image/jpeg_decode.h"
+#include "image/png_decode.h"
 #include "scene/gltf_accessors.h"
 
 namespace vktex::gltf_read {
@@ -20,57 +19,39 @@ constexpr size_t kMaxImagePixels = size_t{1} << 28;
 constexpr int kRgb = 3;
 constexpr size_t kLevels = 256;  // 8-bit samples
 
-std::string tidy(std::string reason) {
-    reason = oneLine(std::move(reason));
-    return reason.empty() ? std::string("unknown OpenImageIO error") : reason;
-}
-
-// Decodes PNG or JPEG bytes to 8-bit RGB (alpha dropped, grey expanded);
-// false with `reason` on failure.
+// Decodes PNG or JPEG bytes to 8-bit RGB (alpha dropped, grey expanded,
+// 16-bit samples rounded to 8); false with `reason` on failure.
 bool decode(const unsigned char* bytes, size_t size, RgbImage& out, std::string& reason) {
-    static constexpr unsigned char kPngMagic[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    static constexpr unsigned char kJpegMagic[] = {0xff, 0xd8, 0xff};
-    // OpenImageIO picks the decoder from a format name; given a file name it
-    // would look for the file itself.
-    const char* format = nullptr;
-    if (size >= sizeof kPngMagic && std::memcmp(bytes, kPngMagic, sizeof kPngMagic) == 0) format = "png";
-    if (size >= sizeof kJpegMagic && std::memcmp(bytes, kJpegMagic, sizeof kJpegMagic) == 0) format = "jpeg";
-    if (!format) {
+    if (!hasPngMagic(bytes, size) && !hasJpegMagic(bytes, size)) {
         reason = "expected a PNG or JPEG image (other formats are not supported)";
         return false;
     }
-    OIIO::Filesystem::IOMemReader proxy(bytes, size);
-    OIIO::ImageSpec config;
-    // Colour samples as stored: alpha is dropped, not multiplied in.
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::create(format);
-    if (!in || !in->supports("ioproxy") || !in->set_ioproxy(&proxy)) {
-        reason = cat("cannot decode: OpenImageIO has no in-memory ", format, " reader: ", tidy(OIIO::geterror()));
+    RgbaImage rgba;
+    try {
+        if (decodeJpegRgba(bytes, size, "image", rgba.rgba8, rgba.width, rgba.height) == JpegDecode::Done) {
+            rgba.bits = 8;
+        } else if (decodePng(bytes, size, "image", rgba) != PngDecode::Done) {
+            reason = "cannot decode: a CMYK or 12-bit JPEG (not supported in glTF)";
+            return false;
+        }
+    } catch (const Error& e) {
+        reason = e.what();
+        const std::string prefix = "image: ";
+        if (reason.rfind(prefix, 0) == 0) reason = reason.substr(prefix.size());
         return false;
     }
-    OIIO::ImageSpec opened;
-    if (!in->open(format, opened, config)) {
-        reason = cat("cannot decode: ", tidy(in->geterror()));
+    const size_t pixels = static_cast<size_t>(rgba.width) * static_cast<size_t>(rgba.height);
+    if (rgba.width <= 0 || rgba.height <= 0 || pixels > kMaxImagePixels) {
+        reason = cat("expected an image of 1 to ", kMaxImagePixels, " pixels, got ", rgba.width, "x", rgba.height);
         return false;
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-        static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height) > kMaxImagePixels) {
-        reason = cat("expected an image of 1 to ", kMaxImagePixels, " pixels, got ", spec.width, "x", spec.height,
-                     " with ", spec.nchannels, " channels");
-        return false;
-    }
-    const int channels = std::min(spec.nchannels, kRgb);
-    const size_t pixels = static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height);
-    out.width = spec.width;
-    out.height = spec.height;
-    out.rgb.assign(pixels * kRgb, 0);
-    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, out.rgb.data(), kRgb * sizeof(uint8_t))) {
-        reason = cat("cannot decode: ", tidy(in->geterror()));
-        return false;
-    }
-    if (channels < kRgb)  // grey (with or without alpha): R = G = B
-        for (size_t i = 0; i < pixels; ++i) out.rgb[kRgb * i + 1] = out.rgb[kRgb * i + 2] = out.rgb[kRgb * i];
+    out.width = rgba.width;
+    out.height = rgba.height;
+    out.rgb.resize(pixels * kRgb);
+    for (size_t i = 0; i < pixels; ++i)
+        for (size_t c = 0; c < kRgb; ++c)
+            out.rgb[kRgb * i + c] = rgba.bits == 8 ? rgba.rgba8[4 * i + c]
+                                                   : static_cast<uint8_t>((rgba.rgba16[4 * i + c] * 255u + 32767u) / 65535u);
     return true;
 }
 

@@ -16,7 +16,7 @@
 namespace vktex::gltf_read {
 
 // tinygltf's image callback (TinyGLTF::SetImageLoader): decodes PNG/JPEG
-// images given by URI with OpenImageIO to 8-bit RGB in image->image. Images in
+// images given by URI with the engine's PNG and JPEG decoders (image/) to 8-bit RGB in image->image. Images in
 // buffer views are left alone; PageTable decodes them once their view is checked.
 bool decodeGltfImage(tinygltf::Image* image, int index, std::string* err, std::string* warn, int reqWidth,
                      int reqHeight, const unsigned char* bytes, int size, void* userData);

@@ -11,7 +11,7 @@
 
 namespace vktex {
 
-// Reads `mask` (any format OpenImageIO reads, first channel used, any bit
+// Reads `mask` (PNG, JPEG or any format the OpenImageIO module reads, first channel used, any bit
 // depth) and sets photo alpha to 0 wherever it is 0. Returns the number of
 // pixels masked. Throws vktex::Error naming the mask if it cannot be read or
 // its size differs from the photo's (naming both sizes).

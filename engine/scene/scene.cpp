@@ -30,7 +30,7 @@ bool probePhoto(const ScenePhoto& photo, const Camera& camera, PhotoHeader& head
     try {
         header = readPhotoHeader(photo.path);
     } catch (const Error& e) {
-        // The message already names the file and gives OpenImageIO's reason.
+        // The message already names the file and gives the decoder's reason.
         log::warn(cat("photo unreadable, its view is skipped: ", e.what()));
         return false;
     }

@@ -6,7 +6,7 @@
 // same image). A primitive without TEXCOORD_0 or without a base colour texture
 // is kept with UVs (0, 0) into a 1x1 page of its baseColorFactor (white when
 // absent). glTF's Y-up frame becomes the world's Z-up (x, -z, y), as in
-// loadMesh. Images are decoded with OpenImageIO (PNG, JPEG); alpha is dropped;
+// loadMesh. Images are decoded by the engine's PNG and JPEG decoders (image/); alpha is dropped;
 // a base colour factor other than white multiplies the texture (in linear
 // light). The result has one primitive per page (glTF primitives and instances
 // drawing from the same page are merged); primitives naming the same vertex
