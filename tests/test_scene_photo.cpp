@@ -147,12 +147,23 @@ TEST_F(PhotoTest, PhotoStreamDecodesInOrderAndReusesRecycledBuffers) {
             buffers.push_back(d.photo.rgba8.data());
             stream.recycle(std::move(d));
         }
-        // Without a prepare step nothing else is filled.
-        // With prefetch, photo 2 is decoded into photo 0's buffer (photo 1's
-        // decode had started before photo 0 came back); without, each decode
-        // reuses the one before. Photo 3 is larger: a new buffer.
-        EXPECT_EQ(buffers[2], prefetch ? buffers[0] : buffers[1]);
+        // Each decode starts when the photo before comes back and reuses its
+        // buffer, with prefetch or without: photos 0 to 2 share one. Photo 3
+        // is larger: a new buffer.
+        EXPECT_EQ(buffers[1], buffers[0]);
+        EXPECT_EQ(buffers[2], buffers[0]);
         EXPECT_NE(buffers[3], buffers[2]);
+    }
+    // A caller that keeps its photos still gets every one, in order (each
+    // decode then starts in next(), into fresh buffers).
+    {
+        vktex::PhotoStream stream(list, true);
+        std::vector<vktex::DecodedPhoto> kept;
+        for (size_t i = 0; i < list.size(); ++i) {
+            kept.push_back(stream.next());
+            EXPECT_EQ(kept.back().photo.rgba8, vktex::loadPhoto(list[i].path).rgba8) << i;
+        }
+        EXPECT_NE(kept[1].photo.rgba8.data(), kept[0].photo.rgba8.data());
     }
     // The prepare step runs on every photo, after the decode, on recycled ones too.
     vktex::PhotoStream prepared(list, true, [](vktex::DecodedPhoto& d) {

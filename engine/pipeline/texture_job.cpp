@@ -342,13 +342,15 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
                 const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
                 timer.clear();
                 sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
+                // Copied to the device: the next photo decodes into these
+                // buffers while this one is sampled.
+                stream.recycle(std::move(decoded));
                 for (const RasterBand& band : rasterizer.bands(view.frame)) {
                     rasterizer.rasterizeBand(view, band, &timer);
                     sampler.sampleBand(rasterizer.keys(), band, &timer);
                 }
                 sample_clock.addGpu(timer.millis());
                 report.photos[needed[n]].used = true;
-                stream.recycle(std::move(decoded));
             }
         }
         progress.update("texel sampling", needed.size(), needed.size(), "");

@@ -43,19 +43,20 @@ std::future<DecodedPhoto> PhotoStream::start(size_t index) {
                       });
 }
 
-void PhotoStream::recycle(DecodedPhoto&& photo) { m_spare = std::move(photo); }
+void PhotoStream::recycle(DecodedPhoto&& photo) {
+    m_spare = std::move(photo);
+    if (m_prefetch && !m_pending.valid() && m_next < m_photos.size()) m_pending = start(m_next);
+}
 
 DecodedPhoto PhotoStream::next() {
     if (m_next >= m_photos.size()) throw Error("PhotoStream::next called past the last photo");
     const size_t index = m_next++;
     if (!m_prefetch) return decodePhoto(m_photos[index], std::move(m_spare), m_prepare);
     const auto t0 = Clock::now();
-    std::future<DecodedPhoto> current = std::move(m_pending);
-    // Hold at most two decoded photos: the next decode starts only once this
-    // one is in hand.
+    // Not started when the caller kept the previous photo: start it now.
+    std::future<DecodedPhoto> current = m_pending.valid() ? std::move(m_pending) : start(index);
     DecodedPhoto photo = current.get();
     m_wait_ms += msSince(t0);
-    if (m_next < m_photos.size()) m_pending = start(m_next);
     return photo;
 }
 

@@ -1,7 +1,10 @@
-// Photos one after another, decoded one ahead on a worker thread: while the
-// GPU works on photo n, photo n + 1 is being decoded, so decoding (one core of
-// CPU work per JPEG) overlaps the device work instead of adding to it. At most
-// two photos are held decoded at a time, whatever the scene's size. Masks
+// Photos one after another, decoded ahead on a worker thread: while the GPU
+// works on photo n, photo n + 1 is being decoded, so decoding (one core of CPU
+// work per JPEG) overlaps the device work instead of adding to it. The decode
+// of photo n + 1 starts when the caller hands photo n back (recycle), into
+// photo n's buffers: a caller that recycles as soon as it has copied the
+// pixels to the device holds one decoded photo at a time, whatever the
+// scene's size, and still overlaps every decode with device work. Masks
 // (scene/mask.h) are applied as part of the decode.
 //
 // Decoding does not depend on timing: next() always returns photo i of the
@@ -47,11 +50,12 @@ public:
     PhotoStream& operator=(const PhotoStream&) = delete;
 
     size_t size() const { return m_photos.size(); }
-    // The next photo of the list (blocks until decoded); starts decoding the
-    // one after. Must be called at most size() times.
+    // The next photo of the list (blocks until decoded; decodes it now if it
+    // was not started, see recycle). Must be called at most size() times.
     DecodedPhoto next();
-    // Hands a photo the caller is done with back: the next decode reuses its
-    // buffers (no fresh allocation, no page faults). Optional.
+    // Hands a photo the caller is done with back and starts decoding the next
+    // one into its buffers (no fresh allocation, no page faults). Without it
+    // the next decode starts only in next(), into fresh buffers.
     void recycle(DecodedPhoto&& photo);
     // Wall time the caller spent blocked in next() waiting for a decode.
     double waitMs() const { return m_wait_ms; }

@@ -127,6 +127,9 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
             timer->clear();
             t0 = Clock::now();
             face_stats->beginPhoto(photo, camera, timer.get(), decoded.gradient);
+            // The device holds the pixels now: the next photo decodes into
+            // these buffers while the GPU works on this one.
+            stream.recycle(std::move(decoded));
             double raster_ms = 0;
             if (options.keep_buffers) {
                 result.buffer.width = view.frame.width;
@@ -154,6 +157,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
             result.stats = faceStatsCpu(raster_mesh, view, result.buffer, result.faces, photo, camera, photo_index);
             result.stats_ms = msSince(t0);
             if (!options.keep_buffers) result.buffer = {};
+            stream.recycle(std::move(decoded));
         }
         run.decode_ms += result.decode_ms;
         run.raster_ms += result.raster_ms;
@@ -161,7 +165,6 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         ++run.photos_processed;
         if (on_photo) on_photo(result);
         per_photo[n] = std::move(result.stats);
-        stream.recycle(std::move(decoded));
     }
     run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
