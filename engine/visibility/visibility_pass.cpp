@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "core/log.h"
 #include "scene/photo.h"
 #include "scene/photo_stream.h"
@@ -26,21 +27,34 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// All photos' statistics sorted by (face, photo): a counting sort by face over
-// lists that are each in face order and come in increasing photo order, so
-// one pass places every entry (no growing vector, no sort buffer: at 700k
-// entries both cost more in page faults and copies than the work). Each list
-// is freed once placed.
+// All photos' statistics sorted by (face, photo): a merge by face over lists
+// that are each in face order and come in increasing photo order. The output
+// is reserved at once but its pages are only touched as entries land, in face
+// order, and each input's consumed pages go back to the system as the merge
+// passes them, so the peak is about one copy of the statistics, not two (at
+// 1.6M entries for sceaux 175k, 78 MB each).
 std::vector<FaceViewStats> mergeByFace(std::vector<std::vector<FaceViewStats>>& per_photo, size_t face_count) {
-    std::vector<size_t> begin(face_count + 1, 0);
-    for (const auto& list : per_photo)
-        for (const FaceViewStats& s : list) ++begin[size_t{s.face} + 1];
-    for (size_t f = 0; f < face_count; ++f) begin[f + 1] += begin[f];
-    std::vector<FaceViewStats> out(begin[face_count]);
-    for (auto& list : per_photo) {
-        for (const FaceViewStats& s : list) out[begin[s.face]++] = s;
-        std::vector<FaceViewStats>().swap(list);
-    }
+    constexpr size_t kReleaseEvery = size_t{1} << 16;  // entries consumed between page releases
+    size_t total = 0;
+    for (const auto& list : per_photo) total += list.size();
+    std::vector<FaceViewStats> out;
+    out.reserve(total);
+    std::vector<size_t> cursor(per_photo.size(), 0), released(per_photo.size(), 0);
+    for (size_t f = 0; f < face_count; ++f)
+        for (size_t p = 0; p < per_photo.size(); ++p) {
+            const std::vector<FaceViewStats>& list = per_photo[p];
+            size_t& c = cursor[p];
+            while (c < list.size() && list[c].face == f) out.push_back(list[c++]);
+            if (c - released[p] >= kReleaseEvery) {
+                releasePages(list.data() + released[p], list.data() + c);
+                released[p] = c;
+            }
+        }
+    for (size_t p = 0; p < per_photo.size(); ++p)
+        if (cursor[p] != per_photo[p].size())
+            throw Error(cat("visibility: internal error: the statistics of photo list ", p,
+                            " are not in increasing face order below ", face_count));
+    for (auto& list : per_photo) std::vector<FaceViewStats>().swap(list);
     return out;
 }
 
