@@ -96,7 +96,7 @@ TEST(AtlasRaster, SharedDiagonalGoesToTheFirstFace) {
             uint32_t expected = AtlasPageMap::kFree;
             if (i >= 0 && i < 4 && j >= 0 && j < 4) expected = i >= j ? 1 : 2;
             EXPECT_EQ(ownerAt(m, x, y), expected) << x << "," << y;
-            EXPECT_EQ(m.gutter[static_cast<size_t>(y) * 16 + x], 0);
+            EXPECT_FALSE(m.gutter[static_cast<size_t>(y) * 16 + x]);
         }
     EXPECT_EQ(r.faces_without_texel, 0u);
     ASSERT_EQ(r.faces.size(), 2u);
@@ -231,7 +231,7 @@ TEST(AtlasRaster, GutterRingsHandComputed) {
                 const uint32_t want = c == '.' ? 0u : (c == 'a' || c == 'A') ? 1u : 2u;
                 const uint8_t want_gutter = (c == 'a' || c == 'b') ? 1 : 0;
                 EXPECT_EQ(ownerAt(m, x, y), want) << x << "," << y;
-                EXPECT_EQ(m.gutter[static_cast<size_t>(y) * m.width + x], want_gutter) << x << "," << y;
+                EXPECT_EQ(bool(m.gutter[static_cast<size_t>(y) * m.width + x]), bool(want_gutter)) << x << "," << y;
             }
     };
     check(rasterizeAtlas(b.charts, b.layout, 1), expected_ring1);
@@ -252,7 +252,7 @@ TEST(AtlasRaster, GutterRingsHandComputed) {
     };
     const AtlasRaster r2 = rasterizeAtlas(b.charts, b.layout, 2);
     check(r2, expected_ring2);
-    EXPECT_EQ(std::count(r2.pages[0].gutter.begin(), r2.pages[0].gutter.end(), 1), 32);
+    EXPECT_EQ(std::count(r2.pages[0].gutter.begin(), r2.pages[0].gutter.end(), true), 32);
 }
 
 TEST(AtlasRaster, GutterNeighbourOrder) {
@@ -271,7 +271,7 @@ TEST(AtlasRaster, GutterNeighbourOrder) {
         const AtlasRaster r = rasterizeAtlas(b.charts, b.layout, 1);
         const uint32_t face_of_first = static_cast<uint32_t>(7 - first);
         EXPECT_EQ(ownerAt(r.pages[0], 3, 3), face_of_first + 1) << "first neighbour " << first;
-        EXPECT_EQ(r.pages[0].gutter[3 * 16 + 3], 1);
+        EXPECT_TRUE(r.pages[0].gutter[3 * 16 + 3]);
     }
 }
 

@@ -31,7 +31,7 @@ struct Page {
         map.width = w;
         map.height = h;
         map.owner.assign(static_cast<size_t>(w) * h, 1);
-        map.gutter.assign(map.owner.size(), 0);
+        map.gutter.assign(map.owner.size(), false);
         texels.assign(map.owner.size(), fill);
     }
     void set(int x, int y, uint32_t t, uint32_t owner = 1) {

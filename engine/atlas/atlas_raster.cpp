@@ -121,17 +121,19 @@ uint32_t gutterOwner(const ChartContext& ctx, const std::vector<uint32_t>& chart
 
 // Gutter rings: each reads the owners as the previous ring left them.
 void growGutter(const ChartContext& ctx, const std::vector<uint32_t>& chart_of_face, int rings) {
-    constexpr uint8_t kQueued = 2;  // in the gutter byte while a texel waits for its ring
+    // A texel is marked gutter when it is queued for its ring; its owner is
+    // set once the whole ring is found (each ring reads the owners as the last
+    // one left them). So a free texel already marked is queued: not twice.
     AtlasPageMap& m = *ctx.map;
     std::vector<std::pair<size_t, uint32_t>> ring, next;
     for (int r = 0; r < rings; ++r) {
         next.clear();
         auto consider = [&](int x, int y) {
             const size_t idx = static_cast<size_t>(y) * m.width + x;
-            if (m.owner[idx] != AtlasPageMap::kFree || m.gutter[idx] == kQueued) return;
+            if (m.owner[idx] != AtlasPageMap::kFree || m.gutter[idx]) return;
             const uint32_t o = gutterOwner(ctx, chart_of_face, x, y);
             if (o == AtlasPageMap::kFree) return;
-            m.gutter[idx] = kQueued;
+            m.gutter[idx] = true;
             next.emplace_back(idx, o);
         };
         if (r == 0) {
@@ -147,10 +149,7 @@ void growGutter(const ChartContext& ctx, const std::vector<uint32_t>& chart_of_f
                 }
             }
         }
-        for (const auto& [idx, o] : next) {
-            m.owner[idx] = o;
-            m.gutter[idx] = 1;
-        }
+        for (const auto& [idx, o] : next) m.owner[idx] = o;
         if (next.empty()) break;
         std::swap(ring, next);
     }
@@ -198,7 +197,7 @@ AtlasRaster rasterizeAtlas(const ChartSet& charts, const AtlasLayout& layout, in
         m.width = layout.page_sizes[p].x;
         m.height = layout.page_sizes[p].y;
         assignZerosHugePages(m.owner, static_cast<size_t>(m.width) * m.height);  // kFree == 0
-        assignZerosHugePages(m.gutter, m.owner.size());
+        m.gutter.assign(m.owner.size(), false);
     }
     out.faces.resize(charts.chart_of_face.size());
 

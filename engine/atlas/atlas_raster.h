@@ -32,8 +32,10 @@ struct AtlasPageMap {
     int width = 0, height = 0;
     // Per texel (row-major, top row first): face index + 1, or kFree.
     std::vector<uint32_t> owner;
-    // Per texel: 1 where the owner was given as gutter (outside every face).
-    std::vector<uint8_t> gutter;
+    // Per texel: true where the owner was given as gutter (outside every
+    // face). One bit a texel: the map stays alive through texel sampling,
+    // where a byte a texel cost 16 MB of a 4640 x 3824 page.
+    std::vector<bool> gutter;
 };
 
 // Per face: its page and corner positions in page texels (x right, y down,

@@ -189,7 +189,7 @@ bool sideTexel(const ChartSet& charts, const AtlasRaster& raster, const std::vec
     if (!(x >= 0 && y >= 0 && x < map.width && y < map.height)) return false;
     const uint32_t i = uint32_t(y) * uint32_t(map.width) + uint32_t(x);
     const uint32_t own = map.owner[i];
-    if (own == AtlasPageMap::kFree || map.gutter[i] != 0 ||
+    if (own == AtlasPageMap::kFree || map.gutter[i] ||
         charts.chart_of_face[own - 1] != charts.chart_of_face[s.face] || !strictSample(pages[ft.page][i]))
         return false;
     p.page[side] = ft.page;
