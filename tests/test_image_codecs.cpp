@@ -23,9 +23,9 @@
 #include "image/oiio_plugin.h"
 #include "image/png_decode.h"
 #include "image/png_encode.h"
+#include "support/error_text.h"
 
 namespace fs = std::filesystem;
-using vktex::Error;
 using vktex::RgbaImage;
 
 namespace {
@@ -42,16 +42,7 @@ protected:
     fs::path dir_;
 };
 
-template <class F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected vktex::Error";
-    return {};
-}
+using vktex::test::errorOf;  // "no error" when nothing is thrown
 
 void writeBytes(const fs::path& file, const std::vector<uint8_t>& bytes) {
     std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
@@ -67,6 +58,23 @@ std::vector<T> photoLike(size_t n, uint32_t seed, unsigned max) {
         v[i] = static_cast<T>(((i / 7) * 3 + (s >> 28)) % (max + 1));
     }
     return v;
+}
+
+// The samples of `channels` per pixel widened to RGBA (grey to R = G = B,
+// opaque alpha where there is none).
+template <class T>
+std::vector<T> widened(const std::vector<T>& px, int channels, T opaque) {
+    const size_t n = px.size() / size_t(channels);
+    std::vector<T> rgba(n * 4);
+    for (size_t i = 0; i < n; ++i) {
+        const T* p = px.data() + i * size_t(channels);
+        const bool grey = channels <= 2;
+        rgba[4 * i + 0] = p[0];
+        rgba[4 * i + 1] = grey ? p[0] : p[1];
+        rgba[4 * i + 2] = grey ? p[0] : p[2];
+        rgba[4 * i + 3] = channels == 2 ? p[1] : (channels == 4 ? p[3] : opaque);
+    }
+    return rgba;
 }
 
 // What OpenImageIO reads from `file`, widened to RGBA like rgba_image.h says:
@@ -85,34 +93,7 @@ std::vector<T> oiioRgba(const fs::path& file, int& w, int& h) {
     std::vector<T> px(size_t(w) * h * n);
     const OIIO::TypeDesc type = sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
     EXPECT_TRUE(in->read_image(0, 0, 0, n, type, px.data())) << in->geterror();
-    const T opaque = sizeof(T) == 1 ? T(255) : T(65535);
-    std::vector<T> rgba(size_t(w) * h * 4);
-    for (size_t i = 0; i < size_t(w) * h; ++i) {
-        const T* p = px.data() + i * n;
-        const bool grey = n <= 2;
-        rgba[4 * i + 0] = p[0];
-        rgba[4 * i + 1] = grey ? p[0] : p[1];
-        rgba[4 * i + 2] = grey ? p[0] : p[2];
-        rgba[4 * i + 3] = n == 2 ? p[1] : (n == 4 ? p[3] : opaque);
-    }
-    return rgba;
-}
-
-// The samples of `channels` per pixel widened to RGBA (grey to R = G = B,
-// opaque alpha where there is none).
-template <class T>
-std::vector<T> widened(const std::vector<T>& px, int channels, T opaque) {
-    const size_t n = px.size() / size_t(channels);
-    std::vector<T> rgba(n * 4);
-    for (size_t i = 0; i < n; ++i) {
-        const T* p = px.data() + i * size_t(channels);
-        const bool grey = channels <= 2;
-        rgba[4 * i + 0] = p[0];
-        rgba[4 * i + 1] = grey ? p[0] : p[1];
-        rgba[4 * i + 2] = grey ? p[0] : p[2];
-        rgba[4 * i + 3] = channels == 2 ? p[1] : (channels == 4 ? p[3] : opaque);
-    }
-    return rgba;
+    return widened<T>(px, n, sizeof(T) == 1 ? T(255) : T(65535));
 }
 
 // Writes a PNG with libpng itself, for the layouts the engine's encoder never
