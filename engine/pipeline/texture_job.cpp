@@ -54,6 +54,16 @@ double residentMb() {
     return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
+// CPU time of the whole process so far (all threads, user + system), ms: over
+// a stage's wall time it tells how many cores the stage kept busy (on a CPU
+// Vulkan device the GPU work is among them).
+double processCpuMs() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const auto ms = [](const timeval& t) { return double(t.tv_sec) * 1e3 + double(t.tv_usec) * 1e-3; };
+    return ms(usage.ru_utime) + ms(usage.ru_stime);
+}
+
 double peakMemoryMb() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -77,14 +87,16 @@ public:
         m_report.stages.push_back({m_name, msSince(m_start), m_gpu_ms});
         std::string scopes;
         for (const auto& [name, ms] : m_scopes) scopes += cat(scopes.empty() ? "; GPU " : ", ", name, " ", ms, " ms");
-        log::debug(cat("stage ", m_name, ": ", m_report.stages.back().wall_ms, " ms, resident ", residentMb(),
-                       " MB, peak so far ", peakMemoryMb(), " MB", scopes));
+        const double wall = m_report.stages.back().wall_ms, cpu = processCpuMs() - m_cpu_start;
+        log::debug(cat("stage ", m_name, ": ", wall, " ms, cpu ", cpu, " ms (", wall > 0 ? cpu / wall : 0.0,
+                       " cores), resident ", residentMb(), " MB, peak so far ", peakMemoryMb(), " MB", scopes));
     }
 
 private:
     TextureJobReport& m_report;
     std::string m_name;
     Clock::time_point m_start = Clock::now();
+    double m_cpu_start = processCpuMs();
     double m_gpu_ms = 0;
     std::vector<std::pair<std::string, double>> m_scopes;
 };
@@ -304,10 +316,8 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.silhouette_px = options.silhouette_px;
         sampler_options.blend = options.blend;
         sampler_options.bicubic = options.bicubic;
+        // The sampler takes the owner maps; they come back after sampling.
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
-        // The sampler holds the owner maps now; the host copies come back
-        // after sampling (the largest arrays of the job: 4 bytes per texel).
-        for (AtlasPageMap& page : raster.pages) std::vector<uint32_t>().swap(page.owner);
         std::vector<size_t> needed;
         for (size_t index : photo_list)
             if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);

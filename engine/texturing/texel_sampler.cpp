@@ -96,7 +96,7 @@ struct GpuTexelSampler::Impl {
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
 
-GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster, const Mesh& mesh,
+GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, const Mesh& mesh,
                                  const RasterMesh& raster_mesh, const TexelCandidates& candidates,
                                  const TexelSamplerOptions& options)
     : m_impl(std::make_unique<Impl>(context, candidates, options)) {
@@ -163,7 +163,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
     const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
     std::vector<uint32_t> photos_here;
     for (size_t k = 0; k < raster.pages.size(); ++k) {
-        const AtlasPageMap& map = raster.pages[k];
+        AtlasPageMap& map = raster.pages[k];
         Impl::Page page;
         page.width = map.width;
         page.height = map.height;
@@ -180,20 +180,11 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
         const VkBufferUsageFlags usage =
             kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         page.owner = vk::Buffer(s.ctx, bytes, usage, kind, "atlas owner map");
-        page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
-        const VkDeviceSize accum_bytes = options.blend ? largest : 16;
-        page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
         if (s.host_memory) {
             std::memcpy(page.owner.mapped(), map.owner.data(), bytes);
             page.owner.flush();
-            std::memset(page.texels.mapped(), 0, bytes);
-            page.texels.flush();
-            std::memset(page.accum.mapped(), 0, accum_bytes);
-            page.accum.flush();
         } else {
             vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
-            vk::fill(s.ctx, page.texels, 0);
-            vk::fill(s.ctx, page.accum, 0);
         }
 
         // Which photos each tile needs: the union of its owners' candidates.
@@ -221,6 +212,22 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, const AtlasRaster& raster
                 photos_here.erase(std::unique(photos_here.begin(), photos_here.end()), photos_here.end());
                 for (uint32_t p : photos_here) page.tiles_of_photo[p].push_back(ty * tiles_x + tx);
             }
+        }
+        // The sampler holds the owner map now (takeOwner gives it back): the
+        // host copy goes before the texel pages are allocated, so the two
+        // largest arrays of a job never exist three times at once.
+        std::vector<uint32_t>().swap(map.owner);
+        page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
+        const VkDeviceSize accum_bytes = options.blend ? largest : 16;
+        page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
+        if (s.host_memory) {
+            std::memset(page.texels.mapped(), 0, bytes);
+            page.texels.flush();
+            std::memset(page.accum.mapped(), 0, accum_bytes);
+            page.accum.flush();
+        } else {
+            vk::fill(s.ctx, page.texels, 0);
+            vk::fill(s.ctx, page.accum, 0);
         }
         for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
         page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage, vk::MemoryKind::HostVisible,

@@ -77,11 +77,13 @@ class GpuTexelSampler {
 public:
     // Uploads the owner maps and the per-face texel -> 3D maps (computed here
     // in double from `mesh` relative to raster_mesh.origin and the face
-    // corners of `raster`). The owner maps can be dropped by the caller after
-    // this. Throws vktex::Error if a page exceeds maxStorageBufferRange at 4
-    // bytes per texel, or sizes disagree.
+    // corners of `raster`). Takes the owner maps: each page's `owner` is
+    // empty afterwards, until takeOwner gives it back (the largest arrays of
+    // a job, 4 bytes per texel, are then never held twice while sampling).
+    // Throws vktex::Error if a page exceeds maxStorageBufferRange at 4 bytes
+    // per texel, or sizes disagree.
     // Also throws vktex::Error for a negative or non-finite depth tolerance.
-    GpuTexelSampler(vk::Context& context, const AtlasRaster& raster, const Mesh& mesh, const RasterMesh& raster_mesh,
+    GpuTexelSampler(vk::Context& context, AtlasRaster& raster, const Mesh& mesh, const RasterMesh& raster_mesh,
                     const TexelCandidates& candidates, const TexelSamplerOptions& options = {});
     ~GpuTexelSampler();
     GpuTexelSampler(const GpuTexelSampler&) = delete;
