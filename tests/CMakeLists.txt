@@ -35,8 +35,10 @@ foreach(src ${VKTEX_TEST_SOURCES})
   else()
     target_link_libraries(${name} PRIVATE vktex_${module} vktex_shader_headers)
   endif()
+  # The heap the vktex binary gives itself (apps/vktex/main.cpp), for the
+  # engine tests that run in this process too.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
-    ENVIRONMENT "VKTEX_TEST=1")
+    ENVIRONMENT "VKTEX_TEST=1;GLIBC_TUNABLES=glibc.malloc.hugetlb=1")
 endforeach()
 
 # The photo tests compare the engine's JPEG decoder with OpenImageIO's reader.

@@ -72,6 +72,19 @@ TEST(CliBasics, VersionNamesTheDevice) {
     EXPECT_NE(r.out.find("llvmpipe"), std::string::npos) << "expected lavapipe on this machine: " << r.out;
 }
 
+TEST(CliBasics, RunsWithAHugePageHeapUnlessToldOtherwise) {
+    // Without the tunable, vktex starts itself again with it set.
+    auto r = runCli({"--version"}, {"GLIBC_TUNABLES="});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("heap: transparent huge pages (GLIBC_TUNABLES 'glibc.malloc.hugetlb=1')"), std::string::npos)
+        << r.out;
+    // Other tunables are kept; an explicit choice is respected.
+    r = runCli({"--version"}, {"GLIBC_TUNABLES=glibc.malloc.check=0"});
+    EXPECT_NE(r.out.find("'glibc.malloc.check=0:glibc.malloc.hugetlb=1'"), std::string::npos) << r.out;
+    r = runCli({"--version"}, {"GLIBC_TUNABLES=glibc.malloc.hugetlb=0"});
+    EXPECT_NE(r.out.find("heap: 4 KiB pages (GLIBC_TUNABLES 'glibc.malloc.hugetlb=0')"), std::string::npos) << r.out;
+}
+
 TEST(CliBasics, DevicesListsLimitsUnderValidation) {
     const auto r = runCli({"devices", "--validate"});
     ASSERT_EQ(r.exit_code, 0) << r.err;

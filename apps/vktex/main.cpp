@@ -1,9 +1,12 @@
 // vktex: one binary, one subcommand per job (see commands.h).
-#include <malloc.h>
 #include <dlfcn.h>
+#include <malloc.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
@@ -55,9 +58,44 @@ void printHelp(FILE* out) {
 
 namespace {
 constexpr int kMmapThresholdBytes = 1 << 20;
+
+// Transparent huge pages for the heap. Every buffer of a megabyte or more is
+// mmapped (see main) and first touched page by page: on the project's VMs a
+// 4 KiB page fault costs more than the work done in the page, and the
+// 175k-face sceaux job spent 2.7 s of system time in them. glibc's
+// glibc.malloc.hugetlb=1 tunable advises huge pages for those mappings
+// (MADV_HUGEPAGE), for the engine's buffers and the Vulkan driver's alike:
+// 13.4-14.5 s -> 10.6-11.1 s wall, 2.7 -> 1.0 s system time, +4 MB peak.
+// Tunables are read only at start-up, so the process runs itself again with
+// it set, once, before anything else happens. A GLIBC_TUNABLES that already
+// names glibc.malloc.hugetlb (=0 turns it off) is left as it is; where exec
+// fails the job simply runs without.
+void restartWithHugePageHeap(char** argv) {
+#if defined(__linux__) && defined(__GLIBC__)
+    constexpr const char* kTunable = "glibc.malloc.hugetlb";
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables && std::strstr(tunables, kTunable)) return;
+    const std::string value = (tunables && *tunables ? std::string(tunables) + ":" : std::string()) + kTunable + "=1";
+    if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+    execv("/proc/self/exe", argv);  // returns only on failure
+#else
+    (void)argv;
+#endif
+}
+
+// What --version says of the heap: whether huge pages are advised.
+std::string heapPagesLine() {
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    const std::string value = tunables ? tunables : "";
+    const bool huge = value.find("glibc.malloc.hugetlb=1") != std::string::npos ||
+                      value.find("glibc.malloc.hugetlb=2") != std::string::npos;
+    return std::string("heap: ") + (huge ? "transparent huge pages" : "4 KiB pages") + " (GLIBC_TUNABLES " +
+           (tunables ? "'" + value + "'" : "unset") + ")";
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+    restartWithHugePageHeap(argv);
     // Photos, visibility buffers and atlas pages are tens of MB each and come
     // and go per photo and per stage. glibc raises its mmap threshold after
     // the first such buffer is freed and then keeps later ones in its heaps,
@@ -77,7 +115,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (first == "--version") {
-            std::printf("vktex %s\n%s\n", VKTEX_VERSION, describeDefaultDevice().c_str());
+            std::printf("vktex %s\n%s\n%s\n", VKTEX_VERSION, describeDefaultDevice().c_str(), heapPagesLine().c_str());
             return kExitOk;
         }
         for (const Command& c : kCommands)
