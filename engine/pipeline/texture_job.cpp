@@ -338,9 +338,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         std::vector<PhotoToDecode> to_decode;
         for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
         {  // the photos, their buffers and the rasterizer go before the pages come down
+            // The first photo decodes while the rasterizer's shaders compile.
+            PhotoStream stream(std::move(to_decode), options.prefetch_photos);
             GpuRasterizer rasterizer(context, raster_mesh);
             vk::GpuTimer timer(context, 512);
-            PhotoStream stream(std::move(to_decode), options.prefetch_photos);
             RasterOptions raster_options;
             raster_options.cull_back_faces = options.cull_back_faces;
             for (size_t n = 0; n < needed.size(); ++n) {

@@ -169,7 +169,7 @@ GpuFaceStats::GpuFaceStats(vk::Context& context, uint32_t face_count)
 
 GpuFaceStats::~GpuFaceStats() = default;
 
-bool GpuFaceStats::prefersHostGradient() const { return m_impl->host_memory; }
+bool GpuFaceStats::prefersHostGradient(const vk::Context& context) { return sharesHostMemory(context); }
 
 void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer,
                               std::span<const float> gradient) {

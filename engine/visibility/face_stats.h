@@ -99,7 +99,7 @@ public:
     // device (lavapipe) the gradient shader costs several times the same
     // Sobel compiled for the host, which the photo stream's worker can run
     // while the device works; elsewhere the shader is nearly free.
-    bool prefersHostGradient() const;
+    static bool prefersHostGradient(const vk::Context& context);
     // Accumulates one rasterized band (the rasterizer's current keys()). Blocks
     // until done. The rasterizer must keep this view's buffers (it must not
     // rasterize another view) until finishPhoto, which reads its camera

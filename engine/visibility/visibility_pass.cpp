@@ -97,6 +97,16 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
     const std::vector<size_t> photos = selectScenePhotos(scene, options.photos, options.exclude_photos);
     const RasterMesh raster_mesh = makeRasterMesh(mesh);
 
+    std::vector<PhotoToDecode> to_decode;
+    for (size_t index : photos) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+    // The first photo decodes while the GPU objects below are made (their
+    // shaders compile then). On a CPU device the decode worker also computes
+    // each photo's gradient image (GpuFaceStats::prefersHostGradient).
+    PhotoPrepare prepare;
+    if (gpu && GpuFaceStats::prefersHostGradient(*context))
+        prepare = [](DecodedPhoto& d) { photoGradientCpu(d.photo, d.gradient); };
+    PhotoStream stream(std::move(to_decode), options.prefetch_photos, std::move(prepare));
+
     std::unique_ptr<GpuRasterizer> rasterizer;
     std::unique_ptr<GpuFaceStats> face_stats;
     std::unique_ptr<vk::GpuTimer> timer;
@@ -107,15 +117,6 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
         // overflow); room for photos split into dozens of bands.
         timer = std::make_unique<vk::GpuTimer>(*context, kTimerScopesPerPhoto);
     }
-
-    std::vector<PhotoToDecode> to_decode;
-    for (size_t index : photos) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
-    // On a CPU device the decode worker also computes each photo's gradient
-    // image (GpuFaceStats::prefersHostGradient).
-    PhotoPrepare prepare;
-    if (gpu && face_stats->prefersHostGradient())
-        prepare = [](DecodedPhoto& d) { photoGradientCpu(d.photo, d.gradient); };
-    PhotoStream stream(std::move(to_decode), options.prefetch_photos, std::move(prepare));
 
     VisibilityRun run;
     // Each photo's statistics (in face order), merged by face at the end.
