@@ -1,5 +1,5 @@
-// Samples one photo into the atlas texels whose faces have it as a candidate
-// (texel_sample_shared.h has the rules). One workgroup per listed tile.
+// Samples one photo into the atlas texels texel_compact.comp listed (steps 2-4
+// of texel_sample_shared.h). One invocation per work-list entry.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
@@ -14,7 +14,7 @@ layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[
 layout(std430, binding = kTexelBindingTexels) buffer Texels { uint texels[]; };
 layout(std430, binding = kTexelBindingFaces) readonly buffer Faces { TexelFaceGpu faces[]; };
 layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
-layout(std430, binding = kTexelBindingTiles) readonly buffer Tiles { uint tiles[]; };
+layout(std430, binding = kTexelBindingWork) readonly buffer Work { uint work[]; };
 layout(std430, binding = kTexelBindingKeys) readonly buffer Keys { uint64_t keys[]; };
 layout(std430, binding = kTexelBindingPhoto) readonly buffer Photo { uint photo[]; };
 layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
@@ -86,13 +86,13 @@ bool nearBackground(int sx, int sy) {
 }
 
 void main() {
-    const uint tile_slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-    if (tile_slot >= pc.tile_count) return;
-    const uint tile = tiles[tile_slot];
-    const uint tx = (tile % pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.x;
-    const uint ty = (tile / pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.y;
-    if (tx >= pc.page_width || ty >= pc.page_height) return;
-    const uint index = ty * pc.page_width + tx;
+    const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    const uint entry = group * (kTexelTileSide * kTexelTileSide) + gl_LocalInvocationIndex;
+    if (entry >= pc.work_count) return;
+    const uint index = work[entry];
+    const uint tx = index % pc.page_width;
+    const uint ty = index / pc.page_width;
+    // Step 1 passed (texel_compact.comp); its values are read again here.
     const uint own = owner[index];
     if (own == 0u) return;
     const uint face = own - 1u;

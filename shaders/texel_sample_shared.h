@@ -23,6 +23,12 @@
 //  4. the photo sampled bilinearly at the point's position in the real photo
 //     (full camera model, distortion included), times the photo's exposure
 //     gain, rounded to 8 bits.
+// Step 1 runs as its own pass (texel_compact.comp), over the tiles listed for
+// the photo, and appends the texels that pass it to a work list; steps 2-4
+// (texel_sample.comp) run over that list only. On lavapipe a shader's whole
+// code runs for every SIMD vector, whatever early returns say, so the texels
+// step 1 turns away (half of them on sceaux) would cost as much as the ones
+// sampled. The list's order depends on timing; each texel's result does not.
 // The texel keeps the best sample over all photos by alpha code: strict
 // beats lenient, then lower rank wins. Each texel is written by one
 // invocation per dispatch and dispatches run one after another, so the result
@@ -53,7 +59,9 @@ VKTEX_CONST(uint, kTexelBindingAffine, 8);  // TexelAffineGpu[] per mesh face (k
 VKTEX_CONST(uint, kTexelBindingAccum, 9);   // uvec4 accum[] per page texel (kTexelFlagBlend; else a stub)
 VKTEX_CONST(uint, kTexelBindingSilhouette, 10);  // uint map[]: the band's silhouette map (silhouette_map_shared.h;
                                                  // kTexelFlagSilhouetteGuard, else a stub)
-VKTEX_CONST(uint, kTexelBindingCount, 11);
+VKTEX_CONST(uint, kTexelBindingWork, 11);       // uint work[]: page texel indices the sample pass visits
+VKTEX_CONST(uint, kTexelBindingWorkCount, 12);  // uint: entries of work[], appended by texel_compact.comp
+VKTEX_CONST(uint, kTexelBindingCount, 13);
 
 // TexelPhotoParams::flags.
 // Per-face visibility methods (vertex, threshold) decide a face as a whole and
@@ -140,8 +148,8 @@ struct TexelSamplePush {
     uint tile_count;   // entries of tiles[]
     uint band_y0;      // first ideal-frame row of the band in keys[]
     uint band_rows;
-    uint pad0;
-    uint pad1;
+    uint tile_offset;  // compact pass: first entry of tiles[] it lists
+    uint work_count;   // sample pass: entries of work[]
 };
 
 #ifdef __cplusplus

@@ -115,6 +115,25 @@ TEST_F(TextureJob, SameInputGivesTheSameBytesWithOrWithoutPhotoPrefetch) {
     EXPECT_EQ(first, bytes(b.output));
 }
 
+TEST_F(TextureJob, TexelWorkListsOfAnySizeGiveTheSameAtlas) {
+    test::TempDir tmp;
+    test::writeSceneDir(test::cubeScene(), tmp.path());
+    NoProgress quiet;
+    TextureJobOptions a = optionsFor(tmp.path(), tmp.path() / "a.glb");
+    TextureJobOptions b = optionsFor(tmp.path(), tmp.path() / "b.glb");
+    b.texel_work_chunk_tiles = 3;  // many compact + sample rounds per photo
+    const TextureJobReport ra = runTextureJob(ctx(), a, quiet);
+    runTextureJob(ctx(), b, quiet);
+    auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_EQ(ra.faces_untextured, 0u);
+    const std::vector<char> first = bytes(a.output);
+    EXPECT_GT(first.size(), 1000u);
+    EXPECT_EQ(first, bytes(b.output));
+}
+
 TEST_F(TextureJob, ObjOutputLoadsBackWithEveryFace) {
     test::TempDir tmp;
     test::writeSceneDir(test::cubeScene(), tmp.path());

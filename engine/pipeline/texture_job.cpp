@@ -316,6 +316,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.silhouette_px = options.silhouette_px;
         sampler_options.blend = options.blend;
         sampler_options.bicubic = options.bicubic;
+        sampler_options.work_chunk_tiles = options.texel_work_chunk_tiles;
         // The sampler takes the owner maps; they come back after sampling.
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
         std::vector<size_t> needed;

@@ -99,6 +99,9 @@ struct TextureJobOptions {
     std::vector<std::string> exclude_photos;
     bool cull_back_faces = false;
     bool prefetch_photos = true;
+    // Tiles per texel work list (TexelSamplerOptions::work_chunk_tiles); any
+    // value gives the same atlas.
+    uint32_t texel_work_chunk_tiles = 16384;
 };
 
 struct StageTiming {

@@ -7,6 +7,7 @@
 #include <span>
 
 #include "core/error.h"
+#include "spv/texel_compact_spv.h"
 #include "spv/texel_sample_spv.h"
 #include "texel_sample_shared.h"
 #include "texturing/silhouette_map.h"
@@ -63,10 +64,13 @@ struct GpuTexelSampler::Impl {
     TexelCandidates candidates;
     TexelSamplerOptions options;
     vk::ComputePipeline pipeline;
+    vk::ComputePipeline compact_pipeline;
+    // The compact pass's output: page texel indices and their count.
+    vk::Buffer work, work_count;
     struct Page {
         int width = 0, height = 0;
         vk::Buffer owner, texels, tiles, accum;
-        vk::DescriptorSet set;
+        vk::DescriptorSet set, compact_set;
         // Per photo index, the tiles to sample.
         std::vector<std::vector<uint32_t>> tiles_of_photo;
     };
@@ -93,6 +97,8 @@ struct GpuTexelSampler::Impl {
           candidates(c),
           options(o),
           pipeline(context, "texel_sample", texel_sample_spv, shader::kTexelBindingCount, sizeof(TexelSamplePush)),
+          compact_pipeline(context, "texel_compact", texel_compact_spv, shader::kTexelBindingCount,
+                           sizeof(TexelSamplePush)),
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
 
@@ -156,6 +162,13 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kStorage,
                          vk::MemoryKind::HostVisible, "texel ranks");
     s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), kStorage, vk::MemoryKind::HostVisible, "texel params");
+
+    constexpr uint32_t kTileTexels = shader::kTexelTileSide * shader::kTexelTileSide;
+    if (options.work_chunk_tiles == 0) throw Error("texel sampler: the work list must hold at least one tile");
+    s.work = vk::Buffer(s.ctx, VkDeviceSize{options.work_chunk_tiles} * kTileTexels * sizeof(uint32_t), kStorage,
+                        vk::MemoryKind::DeviceLocal, "texel work list");
+    s.work_count = vk::Buffer(s.ctx, sizeof(uint32_t), kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              vk::MemoryKind::HostVisible, "texel work count");
 
     if (options.silhouette_px >= 0) s.silhouette.emplace(s.ctx);
     s.silhouette_stub = vk::Buffer(s.ctx, 16, kStorage, vk::MemoryKind::DeviceLocal, "silhouette map stub");
@@ -242,6 +255,20 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         page.set.bindBuffer(shader::kTexelBindingAffine, s.affine);
         page.set.bindBuffer(shader::kTexelBindingAccum, page.accum);
         page.set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
+        page.set.bindBuffer(shader::kTexelBindingWork, s.work);
+        page.set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
+        page.compact_set = vk::DescriptorSet(s.ctx, s.compact_pipeline);
+        page.compact_set.bindBuffer(shader::kTexelBindingOwner, page.owner);
+        page.compact_set.bindBuffer(shader::kTexelBindingTexels, page.texels);
+        page.compact_set.bindBuffer(shader::kTexelBindingRanks, s.ranks);
+        page.compact_set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
+        page.compact_set.bindBuffer(shader::kTexelBindingParams, s.params);
+        page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
+        page.compact_set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
+        // The layout is the sampler's; what the compact pass does not read gets a stub.
+        for (uint32_t unused : {shader::kTexelBindingFaces, shader::kTexelBindingKeys, shader::kTexelBindingPhoto,
+                                shader::kTexelBindingAffine, shader::kTexelBindingAccum, shader::kTexelBindingSilhouette})
+            page.compact_set.bindBuffer(unused, s.silhouette_stub);
         s.pages.push_back(std::move(page));
     }
 }
@@ -387,29 +414,57 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         push.page_width = static_cast<uint32_t>(page.width);
         push.page_height = static_cast<uint32_t>(page.height);
         push.tiles_x = tilesAcross(page.width);
-        push.tile_count = static_cast<uint32_t>(tiles.size());
         push.band_y0 = static_cast<uint32_t>(band.y0);
         push.band_rows = static_cast<uint32_t>(band.height);
-        const uint32_t groups_x = std::min<uint32_t>(push.tile_count, 65535u);
-        const uint32_t groups_y = (push.tile_count + groups_x - 1) / groups_x;
-        s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-            // Orders the rasterizer's passes, uploads and fills of earlier
-            // submissions against this dispatch.
+        // Orders the rasterizer's passes, uploads, fills and the previous
+        // pass of earlier submissions against this one.
+        auto allBefore = [](VkCommandBuffer cmd) {
             constexpr VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
             constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                                              VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
             vk::memoryBarrier(cmd, stages, access, stages, access);
-            if (build_map) {
-                if (timer) timer->begin(cmd, "silhouette map");
-                s.silhouette->record(cmd, keys);
-                if (timer) timer->end(cmd, "silhouette map");
-            }
-            if (timer) timer->begin(cmd, "texel sample");
-            s.pipeline.bind(cmd, page.set);
-            s.pipeline.push(cmd, &push, sizeof(push));
-            s.pipeline.dispatch(cmd, groups_x, groups_y);
-            if (timer) timer->end(cmd, "texel sample");
-        });
+        };
+        auto grid = [](uint32_t groups) {
+            const uint32_t x = std::min<uint32_t>(groups, 65535u);
+            return std::pair<uint32_t, uint32_t>(x, (groups + x - 1) / x);
+        };
+        // Step 1 lists a chunk of tiles' texels that need this photo, then
+        // steps 2-4 sample those (texel_sample_shared.h).
+        const size_t chunk = s.options.work_chunk_tiles;
+        for (size_t first = 0; first < tiles.size(); first += chunk) {
+            push.tile_offset = static_cast<uint32_t>(first);
+            push.tile_count = static_cast<uint32_t>(std::min(chunk, tiles.size() - first));
+            const bool with_map = build_map && first == 0;
+            s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+                allBefore(cmd);
+                if (with_map) {
+                    if (timer) timer->begin(cmd, "silhouette map");
+                    s.silhouette->record(cmd, keys);
+                    if (timer) timer->end(cmd, "silhouette map");
+                }
+                vkCmdFillBuffer(cmd, s.work_count.handle(), 0, VK_WHOLE_SIZE, 0);
+                vk::transferToComputeBarrier(cmd);
+                if (timer) timer->begin(cmd, "texel compact");
+                const auto [gx, gy] = grid(push.tile_count);
+                s.compact_pipeline.bind(cmd, page.compact_set);
+                s.compact_pipeline.push(cmd, &push, sizeof(push));
+                s.compact_pipeline.dispatch(cmd, gx, gy);
+                if (timer) timer->end(cmd, "texel compact");
+                vk::deviceToHostBarrier(cmd);
+            });
+            s.work_count.invalidate(0, sizeof(uint32_t));
+            std::memcpy(&push.work_count, s.work_count.mapped(), sizeof(uint32_t));
+            if (push.work_count == 0) continue;
+            s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+                allBefore(cmd);
+                if (timer) timer->begin(cmd, "texel sample");
+                const auto [gx, gy] = grid(vk::groupCount(push.work_count, shader::kTexelTileSide * shader::kTexelTileSide));
+                s.pipeline.bind(cmd, page.set);
+                s.pipeline.push(cmd, &push, sizeof(push));
+                s.pipeline.dispatch(cmd, gx, gy);
+                if (timer) timer->end(cmd, "texel sample");
+            });
+        }
     }
 }
 

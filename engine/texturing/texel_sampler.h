@@ -60,6 +60,11 @@ struct TexelSamplerOptions {
     // page may then hold a quarter of the texels: kBlendBytesPerTexel).
     // Not with affine transfer.
     bool blend = false;
+    // Tiles whose texels one compact pass lists before they are sampled
+    // (texel_sample_shared.h, step 1): the work list holds 64 entries a tile.
+    // Any value gives the same atlas; tests lower it to exercise the chunks.
+    // 16384 tiles: a 4 MB list.
+    uint32_t work_chunk_tiles = 16384;
     // Bicubic (Catmull-Rom) photo sampling instead of bilinear (kTexelFlagBicubic).
     bool bicubic = false;
     // Per photo index, the exposure gain applied to its samples (colour

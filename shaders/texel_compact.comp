@@ -1,0 +1,48 @@
+// Step 1 of texel sampling (texel_sample_shared.h): over one chunk of the tiles
+// listed for a photo, appends to work[] every texel whose owner face has the
+// photo as a candidate and whose alpha code the photo could still improve.
+// One workgroup per tile; each subgroup reserves its entries with one atomic.
+// Everything is computed for every invocation (no early return), so the
+// subgroup operations see the whole subgroup.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+
+#include "texel_sample_shared.h"
+
+layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
+
+layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[]; };
+layout(std430, binding = kTexelBindingTexels) readonly buffer Texels { uint texels[]; };
+layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
+layout(std430, binding = kTexelBindingTiles) readonly buffer Tiles { uint tiles[]; };
+layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
+layout(std430, binding = kTexelBindingWork) writeonly buffer Work { uint work[]; };
+layout(std430, binding = kTexelBindingWorkCount) buffer WorkCount { uint work_count; };
+
+layout(push_constant) uniform Push { TexelSamplePush pc; };
+
+void main() {
+    const uint slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    bool live = slot < pc.tile_count;
+    const uint tile = live ? tiles[pc.tile_offset + slot] : 0u;
+    const uint tx = (tile % pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.x;
+    const uint ty = (tile / pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.y;
+    live = live && tx < pc.page_width && ty < pc.page_height;
+    const uint index = live ? ty * pc.page_width + tx : 0u;
+    const uint own = live ? owner[index] : 0u;
+    live = live && own != 0u;
+    const uint rank = live ? ranks[own - 1u] : kNotCandidate;
+    live = live && rank != kNotCandidate;
+    const uint current_code = live ? texels[index] >> 24u : 0u;
+    const bool blend = (params.flags & kTexelFlagBlend) != 0u;
+    live = live && (blend || texelCode(true, rank) > current_code);  // else it cannot improve
+
+    const uvec4 ballot = subgroupBallot(live);
+    const uint count = subgroupBallotBitCount(ballot);
+    uint base = 0u;
+    if (subgroupElect() && count > 0u) base = atomicAdd(work_count, count);
+    base = subgroupBroadcastFirst(base);
+    if (live) work[base + subgroupBallotExclusiveBitCount(ballot)] = index;
+}
