@@ -6,7 +6,8 @@
 // and |cos| between the face normal (precomputed per photo by
 // face_stats_subpixel.comp) and the pixel's ray, in registers, and
 // flushes them with 64-bit atomicAdd only when the face changes or the run
-// ends. Grid-stride over all runs of the band.
+// ends. Grid-stride over the runs face_stats_runs.comp listed (those holding
+// a key), in any order: the sums are integers.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
@@ -27,6 +28,8 @@ layout(std430, binding = kFaceStatsBindingSumG) buffer SumG { uint64_t sum_g[]; 
 layout(std430, binding = kFaceStatsBindingSumB) buffer SumB { uint64_t sum_b[]; };
 layout(std430, binding = kFaceStatsBindingVisible) buffer Visible { uint visible[]; };
 layout(std430, binding = kFaceStatsBindingNormals) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = kFaceStatsBindingRuns) readonly buffer Runs { uint runs[]; };
+layout(std430, binding = kFaceStatsBindingRunCount) readonly buffer RunCount { uint run_count; };
 
 layout(push_constant) uniform Push { FaceStatsPush pc; };
 
@@ -48,9 +51,10 @@ void flush(uint face) {
 
 void main() {
     const uint runs_per_row = (pc.frame_width + kFaceStatsRunLength - 1u) / kFaceStatsRunLength;
-    const uint total = runs_per_row * pc.band_rows;
+    const uint total = run_count;
     const uint stride = gl_NumWorkGroups.x * kFaceStatsGroupSize;
-    for (uint id = gl_GlobalInvocationID.x; id < total; id += stride) {
+    for (uint listed = gl_GlobalInvocationID.x; listed < total; listed += stride) {
+        const uint id = runs[listed];
         const uint row = id / runs_per_row;
         const uint x0 = (id % runs_per_row) * kFaceStatsRunLength;
         const uint x1 = min(x0 + kFaceStatsRunLength, pc.frame_width);

@@ -77,7 +77,9 @@ VKTEX_CONST(uint, kFaceStatsBindingSumB, 10);           // uint64_t per face: su
 VKTEX_CONST(uint, kFaceStatsBindingVisible, 11);        // uint per face: visible pixels inside the photo
 VKTEX_CONST(uint, kFaceStatsBindingSubpixel, 12);       // uint per face: 1 when the centroid test passed
 VKTEX_CONST(uint, kFaceStatsBindingNormals, 13);        // vec4 per face: camera-space unit normal (faceNormal), w = 0
-VKTEX_CONST(uint, kFaceStatsBindingCount, 14);
+VKTEX_CONST(uint, kFaceStatsBindingRuns, 14);      // uint runs[]: the band's runs holding a key (face_stats_runs.comp)
+VKTEX_CONST(uint, kFaceStatsBindingRunCount, 15);  // uint: entries of runs[]
+VKTEX_CONST(uint, kFaceStatsBindingCount, 16);
 
 // face_stats_subpixel.comp runs in three modes: after each band, the centroid
 // depth test (sets the subpixel flag); once per photo after the last band, the

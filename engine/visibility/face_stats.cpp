@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "face_stats_shared.h"
 #include "spv/face_stats_accumulate_spv.h"
+#include "spv/face_stats_runs_spv.h"
 #include "spv/face_stats_subpixel_spv.h"
 #include "spv/photo_gradient_spv.h"
 #include "visibility/face_stats_cpu.h"
@@ -63,7 +64,9 @@ struct GpuFaceStats::Impl {
     vk::Context& ctx;
     uint32_t face_count;
     bool host_memory;
-    vk::ComputePipeline gradient_pipeline, accumulate_pipeline, subpixel_pipeline;
+    vk::ComputePipeline gradient_pipeline, accumulate_pipeline, subpixel_pipeline, runs_pipeline;
+    // The band's runs that hold a key (face_stats_runs.comp) and their count.
+    vk::Buffer runs, run_count;
     // gmi, cos, r, g, b, visible, subpixel: bindings kFaceStatsBindingSumGmi.. in order.
     std::array<vk::Buffer, 7> sums;
     std::array<VkDeviceSize, 7> sum_bytes{};
@@ -75,7 +78,7 @@ struct GpuFaceStats::Impl {
     // The host copy of the sums, reused across photos (fresh multi-megabyte
     // allocations cost a page fault per 4 KiB every photo).
     FaceStatsSums host_sums;
-    vk::DescriptorSet gradient_set, accumulate_set, subpixel_set;
+    vk::DescriptorSet gradient_set, accumulate_set, subpixel_set, runs_set;
 
     // The photo between beginPhoto and finishPhoto.
     bool photo_open = false;
@@ -95,7 +98,9 @@ GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces)
       accumulate_pipeline(context, "face_stats_accumulate", face_stats_accumulate_spv,
                           shader::kFaceStatsBindingCount, sizeof(FaceStatsPush)),
       subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv, shader::kFaceStatsBindingCount,
-                        sizeof(FaceStatsPush)) {
+                        sizeof(FaceStatsPush)),
+      runs_pipeline(context, "face_stats_runs", face_stats_runs_spv, shader::kFaceStatsBindingCount,
+                    sizeof(FaceStatsPush)) {
     const VkDeviceSize range = ctx.limits().maxStorageBufferRange;
     const VkDeviceSize bytes = VkDeviceSize{faces} * sizeof(uint64_t);
     if (bytes > range)
@@ -120,16 +125,23 @@ GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces)
                          "face stats normals");
     host_sums = FaceStatsSums(faces);
     if (!host_memory) readback = vk::Buffer(ctx, total, 0, vk::MemoryKind::HostVisible, "face stats readback");
+    runs = vk::Buffer(ctx, sizeof(uint32_t), kStorage, vk::MemoryKind::DeviceLocal, "face stats runs");
+    run_count = vk::Buffer(ctx, sizeof(uint32_t), kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           vk::MemoryKind::HostVisible, "face stats run count");
     gradient_set = vk::DescriptorSet(ctx, gradient_pipeline);
     accumulate_set = vk::DescriptorSet(ctx, accumulate_pipeline);
     subpixel_set = vk::DescriptorSet(ctx, subpixel_pipeline);
+    runs_set = vk::DescriptorSet(ctx, runs_pipeline);
     bindShared(accumulate_set);
     bindShared(subpixel_set);
+    bindShared(runs_set);
 }
 
 void GpuFaceStats::Impl::bindShared(vk::DescriptorSet& set) {
     for (uint32_t i = 0; i < sums.size(); ++i) set.bindBuffer(shader::kFaceStatsBindingSumGmi + i, sums[i]);
     set.bindBuffer(shader::kFaceStatsBindingNormals, normals);
+    set.bindBuffer(shader::kFaceStatsBindingRuns, runs);
+    set.bindBuffer(shader::kFaceStatsBindingRunCount, run_count);
 }
 
 void GpuFaceStats::Impl::checkBand(const BandBuffers& buffers, const RasterView& view, const RasterBand& band) const {
@@ -192,7 +204,7 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
                                 "face stats gradient");
         s.gradient_set.bindBuffer(shader::kGradientBindingPhoto, s.photo);
         s.gradient_set.bindBuffer(shader::kGradientBindingGradient, s.gradient);
-        for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set}) {
+        for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set}) {
             set->bindBuffer(shader::kFaceStatsBindingPhoto, s.photo);
             set->bindBuffer(shader::kFaceStatsBindingGradient, s.gradient);
         }
@@ -264,27 +276,49 @@ void GpuFaceStats::accumulateBand(const BandBuffers& buffers, const RasterView& 
     push.depth_tolerance = subpixelRelativeTolerance(f);
     push.mode = shader::kSubpixelModeTest;
 
-    for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set}) {
+    const uint64_t runs_per_row = (uint64_t{push.frame_width} + shader::kFaceStatsRunLength - 1) /
+                                  shader::kFaceStatsRunLength;
+    const uint64_t band_runs = runs_per_row * push.band_rows;
+    if (s.runs.size() < band_runs * sizeof(uint32_t)) {  // grows only; the shaders read run_count entries
+        s.runs = vk::Buffer(s.ctx, band_runs * sizeof(uint32_t), kStorage, vk::MemoryKind::DeviceLocal,
+                            "face stats runs");
+        for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set})
+            set->bindBuffer(shader::kFaceStatsBindingRuns, s.runs);
+    }
+    for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set}) {
         set->bindBuffer(shader::kFaceStatsBindingKeys, *buffers.keys);
         set->bindBuffer(shader::kFaceStatsBindingCameraVertices, *buffers.camera_vertices);
         set->bindBuffer(shader::kFaceStatsBindingIndices, *buffers.indices);
         set->bindBuffer(shader::kFaceStatsBindingFaceRaster, *buffers.face_raster);
     }
-    const uint64_t runs_per_row = (uint64_t{push.frame_width} + shader::kFaceStatsRunLength - 1) /
-                                  shader::kFaceStatsRunLength;
-    const uint32_t run_groups = strideGroups(runs_per_row * push.band_rows, shader::kFaceStatsGroupSize);
+    const uint32_t run_groups = strideGroups(band_runs, shader::kFaceStatsGroupSize);
     const uint32_t face_groups = strideGroups(s.face_count, shader::kFaceStatsGroupSize);
     const bool first_band = !s.have_band;
+    // The runs that hold a key first: lavapipe runs a shader's whole code for
+    // every vector, so accumulate invocations with empty runs would cost as
+    // much as the others; the count sizes the accumulate dispatch.
     s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
         allBefore(cmd);
         if (first_band) {
             FaceStatsPush normals_push = push;
             normals_push.mode = shader::kSubpixelModeNormals;
             s.timed(cmd, timer, "face stats normals", s.subpixel_pipeline, s.subpixel_set, normals_push, face_groups);
+        }
+        vkCmdFillBuffer(cmd, s.run_count.handle(), 0, VK_WHOLE_SIZE, 0);
+        vk::transferToComputeBarrier(cmd);
+        s.timed(cmd, timer, "face stats runs", s.runs_pipeline, s.runs_set, push, run_groups);
+        vk::deviceToHostBarrier(cmd);
+    });
+    s.run_count.invalidate(0, sizeof(uint32_t));
+    uint32_t listed = 0;
+    std::memcpy(&listed, s.run_count.mapped(), sizeof(uint32_t));
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+        allBefore(cmd);
+        if (listed > 0) {
+            s.timed(cmd, timer, "face stats accumulate", s.accumulate_pipeline, s.accumulate_set, push,
+                    strideGroups(listed, shader::kFaceStatsGroupSize));
             vk::computeBarrier(cmd);
         }
-        s.timed(cmd, timer, "face stats accumulate", s.accumulate_pipeline, s.accumulate_set, push, run_groups);
-        vk::computeBarrier(cmd);
         s.timed(cmd, timer, "face stats subpixel", s.subpixel_pipeline, s.subpixel_set, push, face_groups);
     });
     s.frame = f;
