@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 #include "core/error.h"
@@ -30,6 +31,27 @@ protected:
         o.mesh = dir / "mesh.ply";
         o.output = out;
         return o;
+    }
+    // Textures the test cube twice, with the default options and with `change`
+    // applied, and checks the two GLB files are the same bytes; returns the
+    // default run's report.
+    TextureJobReport expectSameBytesAsDefault(const std::function<void(TextureJobOptions&)>& change) {
+        test::TempDir tmp;
+        test::writeSceneDir(test::cubeScene(), tmp.path());
+        NoProgress quiet;
+        TextureJobOptions a = optionsFor(tmp.path(), tmp.path() / "a.glb");
+        TextureJobOptions b = optionsFor(tmp.path(), tmp.path() / "b.glb");
+        change(b);
+        const TextureJobReport report = runTextureJob(ctx(), a, quiet);
+        runTextureJob(ctx(), b, quiet);
+        auto bytes = [](const fs::path& p) {
+            std::ifstream in(p, std::ios::binary);
+            return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+        };
+        const std::vector<char> first = bytes(a.output);
+        EXPECT_GT(first.size(), 1000u);
+        EXPECT_EQ(first, bytes(b.output));
+        return report;
     }
 };
 
@@ -98,40 +120,14 @@ TEST_F(TextureJob, BicubicSamplingIsSharperAtEdgesAndExactInside) {
 }
 
 TEST_F(TextureJob, SameInputGivesTheSameBytesWithOrWithoutPhotoPrefetch) {
-    test::TempDir tmp;
-    test::writeSceneDir(test::cubeScene(), tmp.path());
-    NoProgress quiet;
-    TextureJobOptions a = optionsFor(tmp.path(), tmp.path() / "a.glb");
-    TextureJobOptions b = optionsFor(tmp.path(), tmp.path() / "b.glb");
-    b.prefetch_photos = false;
-    runTextureJob(ctx(), a, quiet);
-    runTextureJob(ctx(), b, quiet);
-    auto bytes = [](const fs::path& p) {
-        std::ifstream in(p, std::ios::binary);
-        return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-    };
-    const std::vector<char> first = bytes(a.output);
-    EXPECT_GT(first.size(), 1000u);
-    EXPECT_EQ(first, bytes(b.output));
+    expectSameBytesAsDefault([](TextureJobOptions& o) { o.prefetch_photos = false; });
 }
 
 TEST_F(TextureJob, TexelWorkListsOfAnySizeGiveTheSameAtlas) {
-    test::TempDir tmp;
-    test::writeSceneDir(test::cubeScene(), tmp.path());
-    NoProgress quiet;
-    TextureJobOptions a = optionsFor(tmp.path(), tmp.path() / "a.glb");
-    TextureJobOptions b = optionsFor(tmp.path(), tmp.path() / "b.glb");
-    b.texel_work_chunk_tiles = 3;  // many compact + sample rounds per photo
-    const TextureJobReport ra = runTextureJob(ctx(), a, quiet);
-    runTextureJob(ctx(), b, quiet);
-    auto bytes = [](const fs::path& p) {
-        std::ifstream in(p, std::ios::binary);
-        return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-    };
-    EXPECT_EQ(ra.faces_untextured, 0u);
-    const std::vector<char> first = bytes(a.output);
-    EXPECT_GT(first.size(), 1000u);
-    EXPECT_EQ(first, bytes(b.output));
+    // Many compact + sample rounds per photo.
+    const TextureJobReport report =
+        expectSameBytesAsDefault([](TextureJobOptions& o) { o.texel_work_chunk_tiles = 3; });
+    EXPECT_EQ(report.faces_untextured, 0u);
 }
 
 TEST_F(TextureJob, ObjOutputLoadsBackWithEveryFace) {

@@ -7,7 +7,9 @@
 #include <atomic>
 #include <cstring>
 #include <exception>
+#include <initializer_list>
 #include <limits>
+#include <span>
 #include <thread>
 
 #include "core/error.h"
@@ -23,12 +25,15 @@ void putU32(std::vector<uint8_t>& out, uint32_t v) {
     for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<uint8_t>(v >> shift));
 }
 
-// One chunk: length, type, data, CRC over type and data.
-void putChunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* data, size_t size) {
+// One chunk: length, type, the data given in parts (appended in order), CRC
+// over type and data.
+void putChunk(std::vector<uint8_t>& out, const char type[4], std::initializer_list<std::span<const uint8_t>> parts) {
+    size_t size = 0;
+    for (const auto& part : parts) size += part.size();
     putU32(out, static_cast<uint32_t>(size));
     const size_t type_at = out.size();
     out.insert(out.end(), type, type + 4);
-    if (size) out.insert(out.end(), data, data + size);
+    for (const auto& part : parts) out.insert(out.end(), part.begin(), part.end());
     const uLong crc = crc32(0L, out.data() + type_at, static_cast<uInt>(size + 4));
     putU32(out, static_cast<uint32_t>(crc));
 }
@@ -144,22 +149,20 @@ std::vector<uint8_t> encodePng(const void* pixels, int width, int height, int ch
     ihdr[8] = static_cast<uint8_t>(bits);
     ihdr[9] = kColourType[channels - 1];
     // ihdr[10..12]: deflate, adaptive filtering (per-row filter bytes), no interlace.
-    putChunk(out, "IHDR", ihdr.data(), ihdr.size());
+    putChunk(out, "IHDR", {ihdr});
     // The zlib header (32 KiB window, no dictionary; FLEVEL is informative
     // only) opens the first IDAT, the Adler-32 trailer closes the last one.
     const std::array<uint8_t, 2> zlib_header = {0x78, static_cast<uint8_t>(options.level <= 5 ? 0x5E : 0x9C)};
     std::array<uint8_t, 4> trailer{};
     be32(trailer.data(), static_cast<uint32_t>(adler));
-    std::vector<uint8_t> piece;
+    // One IDAT per band.
     for (size_t b = 0; b < bands.size(); ++b) {
-        piece.clear();
-        if (b == 0) piece.insert(piece.end(), zlib_header.begin(), zlib_header.end());
-        piece.insert(piece.end(), bands[b].deflated.begin(), bands[b].deflated.end());
-        if (b + 1 == bands.size()) piece.insert(piece.end(), trailer.begin(), trailer.end());
+        const std::span<const uint8_t> none;
+        putChunk(out, "IDAT", {b == 0 ? std::span<const uint8_t>(zlib_header) : none, bands[b].deflated,
+                               b + 1 == bands.size() ? std::span<const uint8_t>(trailer) : none});
         std::vector<uint8_t>().swap(bands[b].deflated);
-        putChunk(out, "IDAT", piece.data(), piece.size());
     }
-    putChunk(out, "IEND", nullptr, 0);
+    putChunk(out, "IEND", {});
     return out;
 }
 

@@ -245,30 +245,26 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
         page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage, vk::MemoryKind::HostVisible,
                                 "atlas tile list");
+        // Both passes share the binding layout. The band's keys and the photo
+        // reach the sampler's set later (sampleBand, beginPhoto); the compact
+        // pass never reads them and keeps the stub.
         page.set = vk::DescriptorSet(s.ctx, s.pipeline);
-        page.set.bindBuffer(shader::kTexelBindingOwner, page.owner);
-        page.set.bindBuffer(shader::kTexelBindingTexels, page.texels);
-        page.set.bindBuffer(shader::kTexelBindingFaces, s.faces);
-        page.set.bindBuffer(shader::kTexelBindingRanks, s.ranks);
-        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
-        page.set.bindBuffer(shader::kTexelBindingParams, s.params);
-        page.set.bindBuffer(shader::kTexelBindingAffine, s.affine);
-        page.set.bindBuffer(shader::kTexelBindingAccum, page.accum);
-        page.set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
-        page.set.bindBuffer(shader::kTexelBindingWork, s.work);
-        page.set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
         page.compact_set = vk::DescriptorSet(s.ctx, s.compact_pipeline);
-        page.compact_set.bindBuffer(shader::kTexelBindingOwner, page.owner);
-        page.compact_set.bindBuffer(shader::kTexelBindingTexels, page.texels);
-        page.compact_set.bindBuffer(shader::kTexelBindingRanks, s.ranks);
-        page.compact_set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
-        page.compact_set.bindBuffer(shader::kTexelBindingParams, s.params);
-        page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
-        page.compact_set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
-        // The layout is the sampler's; what the compact pass does not read gets a stub.
-        for (uint32_t unused : {shader::kTexelBindingFaces, shader::kTexelBindingKeys, shader::kTexelBindingPhoto,
-                                shader::kTexelBindingAffine, shader::kTexelBindingAccum, shader::kTexelBindingSilhouette})
-            page.compact_set.bindBuffer(unused, s.silhouette_stub);
+        page.compact_set.bindBuffer(shader::kTexelBindingKeys, s.silhouette_stub);
+        page.compact_set.bindBuffer(shader::kTexelBindingPhoto, s.silhouette_stub);
+        for (vk::DescriptorSet* set : {&page.set, &page.compact_set}) {
+            set->bindBuffer(shader::kTexelBindingOwner, page.owner);
+            set->bindBuffer(shader::kTexelBindingTexels, page.texels);
+            set->bindBuffer(shader::kTexelBindingFaces, s.faces);
+            set->bindBuffer(shader::kTexelBindingRanks, s.ranks);
+            set->bindBuffer(shader::kTexelBindingTiles, page.tiles);
+            set->bindBuffer(shader::kTexelBindingParams, s.params);
+            set->bindBuffer(shader::kTexelBindingAffine, s.affine);
+            set->bindBuffer(shader::kTexelBindingAccum, page.accum);
+            set->bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
+            set->bindBuffer(shader::kTexelBindingWork, s.work);
+            set->bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
+        }
         s.pages.push_back(std::move(page));
     }
 }
