@@ -2,12 +2,12 @@
 // (face_stats_shared.h). Each invocation walks a run of kFaceStatsRunLength
 // pixels of one row; per pixel won by a face and falling inside the real photo
 // it adds the bilinear colour and gradient magnitude (only inside a surface,
-// see sameSurface) at the distorted position
-// and |cos| between the face normal (precomputed per photo by
-// face_stats_subpixel.comp) and the pixel's ray, in registers, and
-// flushes them with 64-bit atomicAdd only when the face changes or the run
-// ends. Grid-stride over the runs face_stats_runs.comp listed (those holding
-// a key), in any order: the sums are integers.
+// see sameSurface; without kWithGmi neither, and the GMI sum stays 0) at the
+// distorted position and |cos| between the face normal (precomputed per photo
+// by face_stats_subpixel.comp) and the pixel's ray, in registers, and flushes
+// them with 64-bit atomicAdd only when the face changes or the run ends.
+// Grid-stride over the runs face_stats_runs.comp listed (those holding a key),
+// in any order: the sums are integers.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
@@ -32,6 +32,7 @@ layout(std430, binding = kFaceStatsBindingRuns) readonly buffer Runs { uint runs
 layout(std430, binding = kFaceStatsBindingRunCount) readonly buffer RunCount { uint run_count; };
 
 layout(push_constant) uniform Push { FaceStatsPush pc; };
+layout(constant_id = kFaceStatsSpecWithGmi) const bool kWithGmi = true;
 
 // The current face's partial sums.
 uint64_t acc_gmi, acc_cos, acc_r, acc_g, acc_b;
@@ -39,7 +40,7 @@ uint acc_count;
 
 void flush(uint face) {
     if (acc_count == 0u) return;
-    atomicAdd(sum_gmi[face], acc_gmi);
+    if (kWithGmi) atomicAdd(sum_gmi[face], acc_gmi);
     atomicAdd(sum_cos[face], acc_cos);
     atomicAdd(sum_r[face], acc_r);
     atomicAdd(sum_g[face], acc_g);
@@ -90,12 +91,15 @@ void main() {
             // the second column/row exactly when the weight is >= 1/2).
             if (maskedTexel(t.ty >= 0.5f ? (t.tx >= 0.5f ? t11 : t01) : (t.tx >= 0.5f ? t10 : t00))) continue;
             const vec3 colour = bilerpRgb8(t00, t10, t01, t11, t.tx, t.ty);
-            const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
-            const bool inside = (x == 0u || sameSurface(key, key_left, pc.depth_tolerance)) &&
-                                (x + 1u == pc.frame_width || sameSurface(key, right, pc.depth_tolerance)) &&
-                                (row == 0u || sameSurface(key, keys[i - pc.frame_width], pc.depth_tolerance)) &&
-                                (row + 1u == pc.band_rows || sameSurface(key, keys[i + pc.frame_width], pc.depth_tolerance));
-            if (inside) acc_gmi += toFixed(g);
+            if (kWithGmi) {
+                const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
+                const bool inside =
+                    (x == 0u || sameSurface(key, key_left, pc.depth_tolerance)) &&
+                    (x + 1u == pc.frame_width || sameSurface(key, right, pc.depth_tolerance)) &&
+                    (row == 0u || sameSurface(key, keys[i - pc.frame_width], pc.depth_tolerance)) &&
+                    (row + 1u == pc.band_rows || sameSurface(key, keys[i + pc.frame_width], pc.depth_tolerance));
+                if (inside) acc_gmi += toFixed(g);
+            }
             acc_cos += toFixed(viewCosine(normal, vec3(ideal, 1.0f)));
             acc_r += toFixed(colour.x);
             acc_g += toFixed(colour.y);

@@ -41,6 +41,12 @@ struct PhotoGradientPush {
 
 // Invocations per workgroup: 64, a multiple of every common subgroup size.
 VKTEX_CONST(uint, kFaceStatsGroupSize, 64);
+// Specialization constant (bool) of the accumulate and sub-pixel passes:
+// whether they gather the gradient integral (GMI). Without it (a job whose
+// view selection does not use GMI) no gradient image is made and the sums
+// stay 0; on a CPU device (lavapipe runs a shader's whole code for every SIMD
+// vector) the dead gradient reads and surface tests then cost nothing.
+VKTEX_CONST(uint, kFaceStatsSpecWithGmi, 0);
 // Pixels of one row an accumulate invocation walks before it is done; it
 // flushes its partial sums with atomics only when the face changes (or at the
 // end of the run), so a face covering millions of pixels costs one set of

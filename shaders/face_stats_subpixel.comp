@@ -32,6 +32,7 @@ layout(std430, binding = kFaceStatsBindingSubpixel) buffer Subpixel { uint subpi
 layout(std430, binding = kFaceStatsBindingNormals) writeonly buffer Normals { vec4 normals[]; };
 
 layout(push_constant) uniform Push { FaceStatsPush pc; };
+layout(constant_id = kFaceStatsSpecWithGmi) const bool kWithGmi = true;
 
 void testFace(uint f, vec3 centre, vec2 ideal) {
     const vec2 pixel = floor(normalizedToIdealPixel(pc.ideal_projection, ideal));
@@ -45,8 +46,10 @@ void testFace(uint f, vec3 centre, vec2 ideal) {
 void sampleFace(uint f, vec3 a, vec3 b, vec3 c, vec3 centre, vec2 pos) {
     const BilinearTaps t = bilinearTaps(pos, pc.photo_width, pc.photo_height);
     const vec3 colour = bilerpRgb8(photo[t.i00], photo[t.i10], photo[t.i01], photo[t.i11], t.tx, t.ty);
-    const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
-    sum_gmi[f] = toFixed(g);
+    if (kWithGmi) {
+        const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
+        sum_gmi[f] = toFixed(g);
+    }
     sum_cos[f] = toFixed(viewCosine(faceNormal(a, b, c), centre));
     sum_r[f] = toFixed(colour.x);
     sum_g[f] = toFixed(colour.y);

@@ -151,8 +151,9 @@ Rasterized rasterize(const TestScene& s) {
 // The statistics on the GPU from a CPU-rasterized buffer, uploaded band by band
 // into one keys buffer as the rasterizer would leave it.
 // `host_gradient`: hand beginPhoto the CPU Sobel instead of running the shader.
+// `with_gmi` false: statistics made without the gradient integral.
 std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const Rasterized& r, int band_rows,
-                                    uint32_t photo_index = 0, bool host_gradient = false) {
+                                    uint32_t photo_index = 0, bool host_gradient = false, bool with_gmi = true) {
     const IdealFrame& f = s.view.frame;
     std::vector<shader::GpuCameraVertex> vertices(s.mesh.positions.size());
     for (size_t i = 0; i < vertices.size(); ++i) {
@@ -177,7 +178,7 @@ std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const 
     vk::uploadSpan<uint32_t>(ctx, ib, s.mesh.indices);
     vk::uploadSpan<shader::GpuFaceRaster>(ctx, fb, faces);
 
-    GpuFaceStats stats(ctx, s.mesh.faceCount());
+    GpuFaceStats stats(ctx, s.mesh.faceCount(), with_gmi);
     const std::vector<float> gradient = host_gradient ? photoGradientCpu(s.photo) : std::vector<float>();
     stats.beginPhoto(s.photo, s.camera, nullptr, gradient);
     for (int y0 = 0; y0 < f.height; y0 += band_rows) {
@@ -381,6 +382,28 @@ TEST_F(FaceStats, GpuMatchesCpuReference) {
         EXPECT_TRUE(f->subpixel) << tiny;
     }
     EXPECT_FALSE(find(cpu, 7).has_value());  // the tiny face behind the wall
+}
+
+// Without GMI (the specialised shaders, no gradient image): the same counts,
+// cosines and colours, band by band too, and a gradient integral of 0; a
+// gradient image handed in anyway is refused.
+TEST_F(FaceStats, WithoutGmiTheOtherStatisticsStayTheSame) {
+    const TestScene s = overlapScene(pinhole(80, 60, 60), 0);
+    const Rasterized r = rasterize(s);
+    std::vector<FaceViewStats> cpu = cpuStats(s, r, 3);
+    bool some_gmi = false;
+    for (FaceViewStats& f : cpu) {
+        some_gmi = some_gmi || f.gmi > 0.0;
+        f.gmi = 0.0;
+    }
+    ASSERT_TRUE(some_gmi);  // else the comparison below would prove nothing about the gradient
+    expectSameStats(gpuStats(ctx(), s, r, s.view.frame.height, 3, false, false), cpu);
+    std::vector<FaceViewStats> banded_cpu = cpuStats(s, r, 3, 7);
+    for (FaceViewStats& f : banded_cpu) f.gmi = 0.0;
+    expectSameStats(gpuStats(ctx(), s, r, 7, 3, false, false), banded_cpu);
+    EXPECT_NE(errorOf([&] { gpuStats(ctx(), s, r, s.view.frame.height, 3, true, false); })
+                  .find("a gradient image was given to statistics made without GMI"),
+              std::string::npos);
 }
 
 // A distorted camera whose ideal frame is larger than the photo: pixels whose

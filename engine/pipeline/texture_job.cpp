@@ -182,6 +182,8 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     vis_options.common.raster.cull_back_faces = options.cull_back_faces;
     vis_options.common.exclude_photos = options.exclude_photos;
     vis_options.common.prefetch_photos = options.prefetch_photos;
+    // The gradient integral only serves the GMI data term.
+    vis_options.common.gmi = options.data_term == DataTerm::Gmi;
     vis_options.threshold = options.threshold;
     std::vector<FaceViewStats> vis_stats;
     if (options.visibility == VisibilityMethod::ZBuffer) {

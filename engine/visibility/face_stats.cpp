@@ -51,10 +51,21 @@ bool sharesHostMemory(const vk::Context& context) {
     return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
 }
 
+std::vector<vk::BindingKind> storageBindings(uint32_t count) {
+    return std::vector<vk::BindingKind>(count, vk::BindingKind::StorageBuffer);
+}
+
+// The accumulate and sub-pixel passes' specialization: kWithGmi.
+std::span<const uint32_t> gmiSpecialization(bool gmi) {
+    static_assert(shader::kFaceStatsSpecWithGmi == 0, "the specialization list is indexed by constant_id");
+    static constexpr std::array<uint32_t, 1> kWith{1}, kWithout{0};
+    return gmi ? std::span<const uint32_t>(kWith) : std::span<const uint32_t>(kWithout);
+}
+
 }  // namespace
 
 struct GpuFaceStats::Impl {
-    explicit Impl(vk::Context& context, uint32_t faces);
+    Impl(vk::Context& context, uint32_t faces, bool gmi);
 
     void bindShared(vk::DescriptorSet& set);
     void checkBand(const BandBuffers& buffers, const RasterView& view, const RasterBand& band) const;
@@ -63,6 +74,7 @@ struct GpuFaceStats::Impl {
 
     vk::Context& ctx;
     uint32_t face_count;
+    bool with_gmi;
     bool host_memory;
     vk::ComputePipeline gradient_pipeline, accumulate_pipeline, subpixel_pipeline, runs_pipeline;
     // The band's runs that hold a key (face_stats_runs.comp) and their count.
@@ -90,15 +102,18 @@ struct GpuFaceStats::Impl {
     FaceStatsPush last_push{};
 };
 
-GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces)
+GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces, bool gmi)
     : ctx(context),
       face_count(faces),
+      with_gmi(gmi),
       host_memory(sharesHostMemory(context)),
       gradient_pipeline(context, "photo_gradient", photo_gradient_spv, 2, sizeof(PhotoGradientPush)),
       accumulate_pipeline(context, "face_stats_accumulate", face_stats_accumulate_spv,
-                          shader::kFaceStatsBindingCount, sizeof(FaceStatsPush)),
-      subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv, shader::kFaceStatsBindingCount,
-                        sizeof(FaceStatsPush)),
+                          storageBindings(shader::kFaceStatsBindingCount), sizeof(FaceStatsPush),
+                          gmiSpecialization(gmi)),
+      subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv,
+                        storageBindings(shader::kFaceStatsBindingCount), sizeof(FaceStatsPush),
+                        gmiSpecialization(gmi)),
       runs_pipeline(context, "face_stats_runs", face_stats_runs_spv, shader::kFaceStatsBindingCount,
                     sizeof(FaceStatsPush)) {
     const VkDeviceSize range = ctx.limits().maxStorageBufferRange;
@@ -176,8 +191,8 @@ void GpuFaceStats::Impl::timed(VkCommandBuffer cmd, vk::GpuTimer* timer, const c
     if (timer) timer->end(cmd, scope);
 }
 
-GpuFaceStats::GpuFaceStats(vk::Context& context, uint32_t face_count)
-    : m_impl(std::make_unique<Impl>(context, face_count)) {}
+GpuFaceStats::GpuFaceStats(vk::Context& context, uint32_t face_count, bool with_gmi)
+    : m_impl(std::make_unique<Impl>(context, face_count, with_gmi)) {}
 
 GpuFaceStats::~GpuFaceStats() = default;
 
@@ -198,8 +213,9 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
         s.photo = vk::Buffer(s.ctx, bytes, kStorage, photo_kind, "face stats photo");
         if (!s.host_memory)
             s.photo_staging = vk::Buffer(s.ctx, bytes, 0, vk::MemoryKind::HostVisible, "face stats photo staging");
-        // Host-visible where the host may write it (a CPU device: the same memory).
-        s.gradient = vk::Buffer(s.ctx, bytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        // Host-visible where the host may write it (a CPU device: the same
+        // memory). Without GMI the shaders never read it: one element.
+        s.gradient = vk::Buffer(s.ctx, s.with_gmi ? bytes : sizeof(float), kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal,
                                 "face stats gradient");
         s.gradient_set.bindBuffer(shader::kGradientBindingPhoto, s.photo);
@@ -217,6 +233,8 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
     host_photo.flush(0, bytes);
 
     const bool host_gradient = !gradient.empty();
+    if (host_gradient && !s.with_gmi)
+        throw Error("photo statistics: a gradient image was given to statistics made without GMI");
     if (host_gradient) {
         if (gradient.size() != static_cast<size_t>(photo.width) * static_cast<size_t>(photo.height))
             throw Error(cat("photo statistics: expected a gradient image of ", photo.width, "x", photo.height,
@@ -241,7 +259,7 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
         }
         for (vk::Buffer& b : s.sums) vkCmdFillBuffer(cmd, b.handle(), 0, VK_WHOLE_SIZE, 0);
         vk::transferToComputeBarrier(cmd);
-        if (host_gradient) return;
+        if (host_gradient || !s.with_gmi) return;
         if (timer) timer->begin(cmd, "face stats gradient");
         s.gradient_pipeline.bind(cmd, s.gradient_set);
         s.gradient_pipeline.push(cmd, push);

@@ -83,7 +83,9 @@ inline constexpr float kSubpixelMaxArea = 2.0f;
 
 class GpuFaceStats {
 public:
-    GpuFaceStats(vk::Context& context, uint32_t face_count);
+    // `with_gmi` false: no gradient image and no gradient integral
+    // (FaceViewStats::gmi is 0), for jobs whose view selection does not use it.
+    GpuFaceStats(vk::Context& context, uint32_t face_count, bool with_gmi = true);
     ~GpuFaceStats();
     GpuFaceStats(const GpuFaceStats&) = delete;
     GpuFaceStats& operator=(const GpuFaceStats&) = delete;
@@ -92,7 +94,8 @@ public:
     // statistics), computes its gradient image and clears the accumulators.
     // `gradient`, when not empty, is the photo's gradient image already
     // computed on the host (photoGradientCpu; one float per pixel), uploaded
-    // instead of running the gradient shader.
+    // instead of running the gradient shader. Without GMI (see the
+    // constructor) there is no gradient: `gradient` must be empty.
     void beginPhoto(const Photo& photo, const Camera& camera, vk::GpuTimer* timer = nullptr,
                     std::span<const float> gradient = {});
     // Whether handing beginPhoto a host gradient is the faster way: on a CPU

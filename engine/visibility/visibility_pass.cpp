@@ -103,7 +103,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
     // shaders compile then). On a CPU device the decode worker also computes
     // each photo's gradient image (GpuFaceStats::prefersHostGradient).
     PhotoPrepare prepare;
-    if (gpu && GpuFaceStats::prefersHostGradient(*context))
+    if (gpu && options.gmi && GpuFaceStats::prefersHostGradient(*context))
         prepare = [](DecodedPhoto& d) { photoGradientCpu(d.photo, d.gradient); };
     PhotoStream stream(std::move(to_decode), options.prefetch_photos, std::move(prepare));
 
@@ -112,7 +112,7 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
     std::unique_ptr<vk::GpuTimer> timer;
     if (gpu) {
         rasterizer = std::make_unique<GpuRasterizer>(*context, raster_mesh);
-        face_stats = std::make_unique<GpuFaceStats>(*context, raster_mesh.faceCount());
+        face_stats = std::make_unique<GpuFaceStats>(*context, raster_mesh.faceCount(), options.gmi);
         // Each band opens about ten scopes (raster passes, statistics, reruns on
         // overflow); room for photos split into dozens of bands.
         timer = std::make_unique<vk::GpuTimer>(*context, kTimerScopesPerPhoto);
@@ -170,6 +170,8 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
             result.raster_ms = msSince(t0);
             t0 = Clock::now();
             result.stats = faceStatsCpu(raster_mesh, view, result.buffer, result.faces, photo, camera, photo_index);
+            if (!options.gmi)
+                for (FaceViewStats& s : result.stats) s.gmi = 0;  // as the GPU backend leaves it
             result.stats_ms = msSince(t0);
             if (!options.keep_buffers) result.buffer = {};
             stream.recycle(std::move(decoded));

@@ -36,6 +36,10 @@ struct VisibilityOptions {
     bool prefetch_photos = true;
     // Keep each photo's whole buffer on the host for the callback (visibility images).
     bool keep_buffers = false;
+    // Gather the gradient integral (FaceViewStats::gmi; 0 when off). Off, no
+    // photo's gradient image is made: for jobs whose view selection does not
+    // use it (vktex texture with the area data term).
+    bool gmi = true;
 };
 
 // One photo's result, valid during the callback.

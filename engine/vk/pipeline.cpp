@@ -49,7 +49,8 @@ ComputePipeline::ComputePipeline(Context& context, std::string name, std::span<c
                       std::vector<BindingKind>(storage_buffers, BindingKind::StorageBuffer), push_constant_size) {}
 
 ComputePipeline::ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
-                                 std::vector<BindingKind> bindings, uint32_t push_constant_size)
+                                 std::vector<BindingKind> bindings, uint32_t push_constant_size,
+                                 std::span<const uint32_t> specialization)
     : m_context(&context),
       m_name(std::move(name)),
       m_bindings(std::move(bindings)),
@@ -99,6 +100,15 @@ ComputePipeline::ComputePipeline(Context& context, std::string name, std::span<c
         info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
         info.stage.module = module;
         info.stage.pName = "main";
+        std::vector<VkSpecializationMapEntry> entries(specialization.size());
+        for (uint32_t i = 0; i < entries.size(); ++i)
+            entries[i] = VkSpecializationMapEntry{i, i * uint32_t{sizeof(uint32_t)}, sizeof(uint32_t)};
+        VkSpecializationInfo specialization_info{};
+        specialization_info.mapEntryCount = static_cast<uint32_t>(entries.size());
+        specialization_info.pMapEntries = entries.data();
+        specialization_info.dataSize = specialization.size_bytes();
+        specialization_info.pData = specialization.data();
+        if (!specialization.empty()) info.stage.pSpecializationInfo = &specialization_info;
         info.layout = m_layout;
         VKTEX_VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &m_pipeline));
     } catch (...) {

@@ -35,8 +35,12 @@ public:
     // `spirv`: a whole SPIR-V module (checked for the magic number) with entry
     // point "main". `push_constant_size` in bytes, a multiple of 4 (0 = none),
     // at most maxPushConstantsSize. `name` labels errors and validation messages.
+    // `specialization[i]` is the value of the shader's `layout(constant_id = i)`
+    // constant (32 bits each: uint, int or bool as 0/1); shorter than the
+    // shader's list leaves the rest at their defaults.
     ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
-                    std::vector<BindingKind> bindings, uint32_t push_constant_size);
+                    std::vector<BindingKind> bindings, uint32_t push_constant_size,
+                    std::span<const uint32_t> specialization = {});
     // Shorthand: `storage_buffers` storage buffers at bindings 0..n-1.
     ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
                     uint32_t storage_buffers, uint32_t push_constant_size);
