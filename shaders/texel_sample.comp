@@ -142,12 +142,25 @@ void main() {
                 const int sx = int(floor(ideal.x - 0.5f)) - 1;
                 const int sy = int(floor(ideal.y - 0.5f)) - 1;
                 bool strict = true;
-                if ((params.flags & kTexelFlagNoDepthTest) == 0u)
-                    for (int dy = 0; dy < kStrictSide; ++dy)
-                        for (int dx = 0; dx < kStrictSide; ++dx) {
-                            const int p = pixelPasses(sx + dx, sy + dy, face, cam.z);
-                            strict = strict && (p == kPixelPasses || p == kPixelEmpty);
-                        }
+                if ((params.flags & kTexelFlagNoDepthTest) == 0u) {
+                    // pixelPasses over the window, Passes or Empty everywhere:
+                    // a pixel outside the frame fails and one outside the band
+                    // is not known, so the window must lie inside both; then
+                    // only the key test remains per pixel (an empty key decodes
+                    // to inverse depth 0: it passes the depth comparison).
+                    strict = sx >= 0 && sx + kStrictSide <= int(params.frame_width) && sy >= int(pc.band_y0) &&
+                             sy + kStrictSide <= int(pc.band_y0 + pc.band_rows);
+                    if (strict) {
+                        const float limit = 1.0f + params.depth_tolerance;
+                        uint row = uint(sy - int(pc.band_y0)) * params.frame_width + uint(sx);
+                        for (int dy = 0; dy < kStrictSide; ++dy, row += params.frame_width)
+                            for (int dx = 0; dx < kStrictSide; ++dx) {
+                                const uint64_t key = keys[row + uint(dx)];
+                                precise float ratio = cam.z * keyInverseDepth(key);
+                                strict = strict && (keyFace(key) == face || ratio <= limit);
+                            }
+                    }
+                }
                 // The silhouette guard: no background anywhere near.
                 if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) strict = !nearBackground(sx, sy);
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
