@@ -128,6 +128,23 @@ TEST(ExposureGains, RecoversKnownGains) {
     EXPECT_EQ(again.rms_after, result.rms_after);
 }
 
+// The dense face-by-face fill and the sparse photo-by-photo one add the same
+// terms in the same order: the same gains to the bit, on a scene with an
+// outlier (so the IRLS rounds reweight) and photos of varying overlap.
+TEST(ExposureGains, DenseAndSparseFillsGiveTheSameGains) {
+    Scene scene = makeScene(9, 700, 21);
+    scene.stats[5].mean_colour *= 1.6f;  // a foreign occluder in one view
+    ExposureOptions dense, sparse;
+    dense.dense_fill_max_photos = 9;
+    sparse.dense_fill_max_photos = 8;
+    const ExposureGains a = solveExposureGains(scene.stats, 9, dense);
+    const ExposureGains b = solveExposureGains(scene.stats, 9, sparse);
+    EXPECT_LT(gainError(a.gains, scene), 0.02);
+    for (size_t p = 0; p < 9; ++p) EXPECT_EQ(a.gains[p], b.gains[p]) << "photo " << p;
+    EXPECT_EQ(a.rms_after, b.rms_after);
+    EXPECT_EQ(a.pairs_used, b.pairs_used);
+}
+
 TEST(ExposureGains, RobustToAnOccluder) {
     Scene scene = makeScene(6, 400, 11);
     // A foreign object in front of 10% of photo 2's faces: their colour is

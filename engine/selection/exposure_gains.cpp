@@ -103,7 +103,7 @@ std::vector<double> faceMeans(const ChannelData& d, const std::vector<double>& r
 // and refactorizes. Only the lower triangle is stored (what the solver reads).
 class ChannelSystem {
 public:
-    ChannelSystem(const ChannelData& data, size_t photo_count, double lambda)
+    ChannelSystem(const ChannelData& data, size_t photo_count, double lambda, bool dense_fill)
         : m_data(data), m_photos(photo_count), m_lambda(lambda) {
         // Observations by photo, each photo's in face order (counting sort).
         m_obs_face.resize(data.obs.size());
@@ -140,7 +140,10 @@ public:
         m_solver.analyzePattern(m_system);
         m_weight.resize(data.obs.size());
         m_obs_face_share.resize(data.obs.size());
-        m_column.assign(photo_count, 0.0);
+        if (dense_fill)
+            m_dense.assign(photo_count * photo_count, 0.0);
+        else
+            m_column.assign(photo_count, 0.0);
     }
 
     Eigen::VectorXd solve(const std::vector<double>& robust) {
@@ -160,6 +163,27 @@ public:
             }
         }
 
+        if (m_dense.empty())
+            fillByPhoto();
+        else
+            fillByFace();
+
+        m_solver.factorize(m_system);
+        if (m_solver.info() != Eigen::Success)
+            throw Error(cat("exposure gains: the ", m_photos, "-photo system could not be factorized "
+                            "(numerical failure; regularization ", m_lambda, ")"));
+        Eigen::VectorXd g = m_solver.solve(rhs);
+        if (m_solver.info() != Eigen::Success || !g.allFinite())
+            throw Error(cat("exposure gains: solving the ", m_photos, "-photo system failed (regularization ",
+                            m_lambda, ")"));
+        return g;
+    }
+
+private:
+    // S's values (m_weight, m_obs_face_share current), column by column: photo
+    // q's observations, each with the later ones of its face, in face order.
+    void fillByPhoto() {
+        const ChannelData& d = m_data;
         const int* outer = m_system.outerIndexPtr();
         const int* inner = m_system.innerIndexPtr();
         double* values = m_system.valuePtr();
@@ -176,19 +200,31 @@ public:
                 m_column[size_t(inner[n])] = 0.0;
             }
         }
-
-        m_solver.factorize(m_system);
-        if (m_solver.info() != Eigen::Success)
-            throw Error(cat("exposure gains: the ", m_photos, "-photo system could not be factorized "
-                            "(numerical failure; regularization ", m_lambda, ")"));
-        Eigen::VectorXd g = m_solver.solve(rhs);
-        if (m_solver.info() != Eigen::Success || !g.allFinite())
-            throw Error(cat("exposure gains: solving the ", m_photos, "-photo system failed (regularization ",
-                            m_lambda, ")"));
-        return g;
     }
 
-private:
+    // The same sums face by face into m_dense (row p, column q <= p), then
+    // copied into S's pattern: each entry still gets its terms in face order.
+    void fillByFace() {
+        const ChannelData& d = m_data;
+        const size_t n = m_photos;
+        std::fill(m_dense.begin(), m_dense.end(), 0.0);
+        for (size_t f = 0; f < d.faceCount(); ++f) {
+            const uint32_t end = d.face_begin[f + 1];
+            for (uint32_t k = d.face_begin[f]; k < end; ++k) {
+                const size_t q = d.obs[k].photo;
+                const double w = m_weight[k];
+                m_dense[q * n + q] += w * (1.0 - m_obs_face_share[k]);
+                for (uint32_t j = k + 1; j < end; ++j) m_dense[d.obs[j].photo * n + q] -= w * m_obs_face_share[j];
+            }
+        }
+        const int* outer = m_system.outerIndexPtr();
+        const int* inner = m_system.innerIndexPtr();
+        double* values = m_system.valuePtr();
+        for (uint32_t q = 0; q < n; ++q)
+            for (int e = outer[q]; e < outer[q + 1]; ++e)
+                values[e] = m_dense[size_t(inner[e]) * n + q] + (uint32_t(inner[e]) == q ? m_lambda : 0.0);
+    }
+
     // Calls fn(k, j) for every observation k of photo q and every later
     // observation j of the same face (so of a photo > q), in face order.
     template <class Fn>
@@ -208,7 +244,8 @@ private:
     std::vector<uint32_t> m_photo_obs;
     std::vector<double> m_weight;          // per observation, base times robust weight
     std::vector<double> m_obs_face_share;  // per observation, its weight / its face's weight sum
-    std::vector<double> m_column;          // scratch: one column of S, by row
+    std::vector<double> m_column;          // scratch of fillByPhoto: one column of S, by row
+    std::vector<double> m_dense;           // scratch of fillByFace: S, row-major (empty: fill by photo)
     Eigen::SparseMatrix<double> m_system;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> m_solver;
 };
@@ -216,7 +253,7 @@ private:
 // The log-gains of one channel, with IRLS (Huber weights on the residuals);
 // `rounds` = the IRLS rounds run.
 Eigen::VectorXd solveRobust(const ChannelData& d, size_t photo_count, const ExposureOptions& o, int& rounds) {
-    ChannelSystem system(d, photo_count, o.regularization);
+    ChannelSystem system(d, photo_count, o.regularization, photo_count <= o.dense_fill_max_photos);
     std::vector<double> robust(d.obs.size(), 1.0);
     Eigen::VectorXd g = system.solve(robust);
     rounds = 0;

@@ -10,7 +10,9 @@
 // are eliminated exactly (each a_f,c is the weighted mean of its compensated
 // observations, a Schur complement), leaving a photo_count x photo_count sparse
 // symmetric system per channel (non-zero where two photos share a face) solved
-// with Eigen's sparse LDLT. Each solve (1 + IRLS rounds, per channel) costs
+// with Eigen's sparse LDLT (its values filled face by face through a dense
+// matrix while the photos are few, see dense_fill_max_photos). Each solve
+// (1 + IRLS rounds, per channel) costs
 // O(sum over faces of k_f^2) for a face seen by k_f photos plus the
 // factorization; memory is O(entries + co-visible photo pairs), so the photo
 // count has no hard limit. Measured (Release, loaded 2-core box): 300k faces x
@@ -84,6 +86,11 @@ struct ExposureOptions {
     // likely a failure of the model than a real exposure difference). Must
     // hold 1 (min_gain <= 1 <= max_gain).
     double min_gain = 0.5, max_gain = 2.0;
+    // Up to this many photos the system is filled face by face into a dense
+    // photo x photo matrix (contiguous reads, the matrix in cache); beyond,
+    // photo by photo straight into the sparse one (memory O(co-visible
+    // pairs)). Both add every term in face order: the same gains to the bit.
+    size_t dense_fill_max_photos = 256;
 };
 
 struct ExposureGains {
