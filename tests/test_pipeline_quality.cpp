@@ -2,9 +2,12 @@
 // test suite, checked against the analytic checker (tests/support/texel_check.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "pipeline/texture_job.h"
@@ -94,6 +97,17 @@ TEST_F(QualityJob, ExposureGainsMakeBothSidesOfASeamAgree) {
     const auto [off_report, off] = texture(tmp.path(), &TextureJobOptions::exposure, false);
     EXPECT_TRUE(on_report.quality.exposure_run);
     EXPECT_FALSE(off_report.quality.exposure_run);
+    // Solved beside view selection and charts: its stage is listed in
+    // pipeline order, after photo consistency, and marked as overlapping.
+    std::vector<std::string> order;
+    for (const StageTiming& st : on_report.stages) {
+        order.push_back(st.name);
+        EXPECT_EQ(st.overlapped, st.name == "exposure") << st.name;
+    }
+    const auto at = [&](const char* name) { return std::find(order.begin(), order.end(), name) - order.begin(); };
+    EXPECT_EQ(at("exposure"), at("photo consistency") + 1);
+    EXPECT_EQ(at("view selection"), at("exposure") + 1);
+    for (const StageTiming& st : off_report.stages) EXPECT_NE(st.name, "exposure");
     SCOPED_TRACE(cat("with gains: ", on.wrong, " of ", on.checked, " wrong (strip ", on.hidden_wrong, "/",
                      on.hidden_checked, "); without: ", off.wrong, " (strip ", off.hidden_wrong, ")"));
     for (size_t i = 0; i + 1 < kGains.size(); ++i)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <map>
 #include <memory>
 
@@ -216,17 +217,35 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         vis_stats = std::move(consistency.kept);
         clock.done();
     }
-    // ---- Exposure: per-photo gains, applied when sampling.
+    // ---- Exposure: per-photo gains, applied when sampling. Solved on a
+    // worker while view selection and charts run here (they only read the
+    // statistics too); joined before the atlas. Its stage entry is its own
+    // wall time, marked as overlapping the stages after it.
     quality.gains.assign(scene.photos.size(), glm::vec3(1.0f));
-    if (options.exposure && measures_colour) {
-        StageClock clock(report, "exposure");
-        const ExposureGains gains = solveExposureGains(vis_stats, scene.photos.size());
+    struct TimedGains {
+        ExposureGains gains;
+        double wall_ms = 0;
+    };
+    std::future<TimedGains> exposure;
+    const size_t exposure_stage = report.stages.size();
+    if (options.exposure && measures_colour)
+        exposure = std::async(std::launch::async, [&vis_stats, photos = scene.photos.size()] {
+            const auto t0 = Clock::now();
+            TimedGains out{solveExposureGains(vis_stats, photos), 0.0};
+            out.wall_ms = msSince(t0);
+            return out;
+        });
+    auto joinExposure = [&] {
+        if (!exposure.valid()) return;
+        const TimedGains done = exposure.get();
         quality.exposure_run = true;
-        quality.gains = gains.gains;
-        quality.exposure_rms_before = gains.rms_before;
-        quality.exposure_rms_after = gains.rms_after;
-        clock.done();
-    }
+        quality.gains = done.gains.gains;
+        quality.exposure_rms_before = done.gains.rms_before;
+        quality.exposure_rms_after = done.gains.rms_after;
+        StageTiming timing{"exposure", done.wall_ms, 0.0, true};
+        report.stages.insert(report.stages.begin() + std::ptrdiff_t(exposure_stage), timing);
+        log::debug(cat("stage exposure: ", done.wall_ms, " ms on a worker, beside the stages after it"));
+    };
 
     // ---- View selection.
     StageClock select_clock(report, "view selection");
@@ -256,18 +275,19 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     select_clock.done();
 
-    // Each face's chosen view colour (the fill's fallback), then the
-    // statistics go: they are the job's largest array until the atlas.
+    // Each face's chosen view colour (the fill's fallback; its photo's gain
+    // is applied once the exposure worker is done).
     std::vector<glm::vec3> colours(mesh.faces.size(), glm::vec3(0.0f));
     std::vector<uint8_t> known(mesh.faces.size(), 0);
+    std::vector<uint32_t> colour_photo(mesh.faces.size(), ViewSelection::kNoPhoto);
     if (options.visibility == VisibilityMethod::ZBuffer)
         for (size_t f = 0; f < mesh.faces.size(); ++f) {
             const uint32_t s = selection.chosen_stats[f];
             if (s == ViewSelection::kNoPhoto) continue;
-            colours[f] = vis_stats[s].mean_colour * quality.gains[vis_stats[s].photo];
+            colours[f] = vis_stats[s].mean_colour;
+            colour_photo[f] = vis_stats[s].photo;
             known[f] = 1;
         }
-    std::vector<FaceViewStats>().swap(vis_stats);
 
     // ---- Charts and atlas.
     StageClock chart_clock(report, "charts");
@@ -286,6 +306,14 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     report.recharted_faces = charts.recharted_faces;
     report.faces_untextured = charts.unseen_faces;
     chart_clock.done();
+
+    // The statistics go once exposure is done with them: they are the job's
+    // largest array until the atlas.
+    joinExposure();
+    std::vector<FaceViewStats>().swap(vis_stats);
+    for (size_t f = 0; f < mesh.faces.size(); ++f)
+        if (colour_photo[f] != ViewSelection::kNoPhoto) colours[f] *= quality.gains[colour_photo[f]];
+    std::vector<uint32_t>().swap(colour_photo);
 
     StageClock pack_clock(report, "atlas");
     PackOptions pack_options;

@@ -111,7 +111,8 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.endObject();
     j.key("stages").beginArray();
     for (const StageTiming& s : r.stages)
-        j.beginObject().key("name").value(s.name).key("wall_ms").value(s.wall_ms).key("gpu_ms").value(s.gpu_ms).endObject();
+        j.beginObject().key("name").value(s.name).key("wall_ms").value(s.wall_ms).key("gpu_ms").value(s.gpu_ms)
+            .key("overlapped").value(s.overlapped).endObject();
     j.endArray();
     j.key("total_ms").value(r.total_ms);
     j.key("peak_memory_mb").value(r.peak_memory_mb);
@@ -156,7 +157,9 @@ std::string textureReportSummary(const TextureJobReport& r) {
         s += line;
     }
     std::string stages;
-    for (const StageTiming& st : r.stages) stages += cat(stages.empty() ? "" : ", ", st.name, " ", static_cast<long>(st.wall_ms + 0.5));
+    for (const StageTiming& st : r.stages)
+        stages += cat(stages.empty() ? "" : ", ", st.name, " ", static_cast<long>(st.wall_ms + 0.5),
+                      st.overlapped ? " overlapped" : "");
     std::snprintf(line, sizeof line, "time: %.0f ms (%s ms), peak memory %.0f MB\n", r.total_ms, stages.c_str(),
                   r.peak_memory_mb);
     s += line;
