@@ -81,8 +81,8 @@ bool nearBackground(int sx, int sy) {
     const int lead = int(silhouetteMapLead(reach));
     const int ex = sx + lead, ey = sy - int(pc.band_y0) + lead;
     const uint words = silhouetteMapWords(params.frame_width, reach);
-    if (ex < 0 || ey < 0 || ex >= int(4u * words) || ey >= int(silhouetteMapRows(pc.band_rows, reach))) return false;
-    return ((silhouette[uint(ey) * words + uint(ex) / 4u] >> (8u * (uint(ex) & 3u))) & 1u) != 0u;
+    if (ex < 0 || ey < 0 || ex >= int(32u * words) || ey >= int(silhouetteMapRows(pc.band_rows, reach))) return false;
+    return ((silhouette[uint(ey) * words + uint(ex) / 32u] >> (uint(ex) & 31u)) & 1u) != 0u;
 }
 
 void main() {

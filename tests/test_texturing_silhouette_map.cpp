@@ -4,10 +4,12 @@
 // reaches, origins outside the band included.
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "silhouette_map_shared.h"
 #include "support/vk_test.h"
 #include "texturing/silhouette_map.h"
@@ -46,9 +48,12 @@ TEST_F(SilhouetteMapTest, EveryOriginMatchesItsWindow) {
         double empty_share;
     };
     GpuSilhouetteMap map(ctx());
-    // Widths around word and run boundaries, a band of one row, reach 0 and the maximum.
+    // Widths around word boundaries, a band of one row, reach 0, the maximum,
+    // and the spans around 33 bits (14: 32, 15: 34, where a third mask word
+    // joins), half the pixels empty.
     for (const Case& c : {Case{37, 23, 2, 0.02}, Case{64, 40, 0, 0.05}, Case{129, 1, 3, 0.1}, Case{5, 70, 16, 0.01},
-                          Case{301, 97, 2, 0.001}, Case{16, 16, 1, 0.0}}) {
+                          Case{301, 97, 2, 0.001}, Case{16, 16, 1, 0.0}, Case{200, 20, 14, 0.004},
+                          Case{97, 33, 15, 0.003}, Case{70, 50, 2, 0.5}}) {
         SCOPED_TRACE(testing::Message() << c.width << "x" << c.rows << " reach " << c.reach);
         const std::vector<uint64_t> keys = randomBand(c.width, c.rows, c.empty_share, uint32_t(c.width * 131 + c.rows));
         const VkDeviceSize bytes = keys.size() * sizeof(uint64_t);
@@ -65,10 +70,10 @@ TEST_F(SilhouetteMapTest, EveryOriginMatchesItsWindow) {
         const int lead = int(shader::silhouetteMapLead(uint32_t(c.reach)));
         size_t wrong = 0, near = 0;
         for (uint32_t m = 0; m < map_rows; ++m)
-            for (uint32_t e = 0; e < 4 * words; ++e) {
+            for (uint32_t e = 0; e < 32 * words; ++e) {
                 const bool expected = windowHasEmpty(keys, c.width, c.rows, c.reach, int(e) - lead, int(m) - lead);
-                const uint32_t byte = (got[m * words + e / 4] >> (8 * (e % 4))) & 0xFFu;
-                wrong += byte != (expected ? 1u : 0u);
+                const uint32_t bit = (got[m * words + e / 32] >> (e % 32)) & 1u;
+                wrong += bit != (expected ? 1u : 0u);
                 near += expected;
             }
         EXPECT_EQ(wrong, 0u);
@@ -77,8 +82,18 @@ TEST_F(SilhouetteMapTest, EveryOriginMatchesItsWindow) {
         }
         // Origins just outside the map's range have windows that miss the band.
         EXPECT_FALSE(windowHasEmpty(keys, c.width, c.rows, c.reach, -lead - 1, 0));
-        EXPECT_FALSE(windowHasEmpty(keys, c.width, c.rows, c.reach, int(4 * words) - lead, 0));
+        EXPECT_FALSE(windowHasEmpty(keys, c.width, c.rows, c.reach, int(32 * words) - lead, 0));
         EXPECT_FALSE(windowHasEmpty(keys, c.width, c.rows, c.reach, 0, int(map_rows) - lead));
+    }
+}
+
+TEST_F(SilhouetteMapTest, RefusesAReachBeyondItsLimit) {
+    GpuSilhouetteMap map(ctx());
+    try {
+        map.prepare(64, 8, shader::kSilhouetteMaxReach + 1);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("a reach of 17 pixels; expected at most 16"), std::string::npos) << e.what();
     }
 }
 

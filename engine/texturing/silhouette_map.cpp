@@ -2,14 +2,18 @@
 
 #include <algorithm>
 
+#include "core/error.h"
 #include "silhouette_map_shared.h"
 #include "spv/silhouette_map_spv.h"
+#include "texturing/texel_sampler.h"
 #include "vk/barriers.h"
 
 namespace vktex {
 namespace {
 
 using shader::SilhouetteMapPush;
+
+static_assert(kMaxSilhouettePx == int(shader::kSilhouetteMaxReach), "the sampler's limit is the map's");
 
 uint32_t strideGroups(uint64_t items) {
     const uint64_t groups = std::max<uint64_t>(1, vk::groupCount(items, shader::kSilhouetteGroupSize));
@@ -25,17 +29,21 @@ GpuSilhouetteMap::GpuSilhouetteMap(vk::Context& context)
       m_set(context, m_pipeline) {}
 
 void GpuSilhouetteMap::prepare(uint32_t frame_width, uint32_t band_rows, uint32_t reach) {
+    if (reach > shader::kSilhouetteMaxReach)
+        throw Error(cat("silhouette map: a reach of ", reach, " pixels; expected at most ", shader::kSilhouetteMaxReach));
     m_width = frame_width;
     m_rows_count = band_rows;
     m_reach = reach;
-    const VkDeviceSize words = shader::silhouetteMapWords(frame_width, reach);
-    const VkDeviceSize row_bytes = std::max<VkDeviceSize>(1, words * band_rows) * sizeof(uint32_t);
+    const VkDeviceSize mask_bytes =
+        std::max<VkDeviceSize>(1, VkDeviceSize{shader::silhouetteMaskWords(frame_width)} * band_rows) * sizeof(uint32_t);
     const VkDeviceSize map_bytes =
-        std::max<VkDeviceSize>(1, words * shader::silhouetteMapRows(band_rows, reach)) * sizeof(uint32_t);
+        std::max<VkDeviceSize>(1, VkDeviceSize{shader::silhouetteMapWords(frame_width, reach)} *
+                                      shader::silhouetteMapRows(band_rows, reach)) *
+        sizeof(uint32_t);
     const vk::MemoryKind kind = vk::MemoryKind::DeviceLocal;
-    if (!m_rows.valid() || m_rows.size() < row_bytes) {
-        m_rows = vk::Buffer(m_ctx, row_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, kind, "silhouette rows");
-        m_set.bindBuffer(shader::kSilhouetteBindingRows, m_rows);
+    if (!m_mask.valid() || m_mask.size() < mask_bytes) {
+        m_mask = vk::Buffer(m_ctx, mask_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, kind, "silhouette mask");
+        m_set.bindBuffer(shader::kSilhouetteBindingMask, m_mask);
     }
     if (!m_map.valid() || m_map.size() < map_bytes) {
         // Transfer source: tests read the map back.
@@ -47,19 +55,17 @@ void GpuSilhouetteMap::prepare(uint32_t frame_width, uint32_t band_rows, uint32_
 
 void GpuSilhouetteMap::record(VkCommandBuffer cmd, const vk::Buffer& keys) {
     m_set.bindBuffer(shader::kSilhouetteBindingKeys, keys);
-    SilhouetteMapPush push{m_width, m_rows_count, m_reach, shader::kSilhouetteModeRows};
-    const uint64_t words = shader::silhouetteMapWords(m_width, m_reach);
-    const uint64_t row_runs =
-        (words + shader::kSilhouetteRunWords - 1) / shader::kSilhouetteRunWords * uint64_t{m_rows_count};
-    const uint64_t map_rows = shader::silhouetteMapRows(m_rows_count, m_reach);
-    const uint64_t column_runs = (map_rows + shader::kSilhouetteRunRows - 1) / shader::kSilhouetteRunRows * words;
+    SilhouetteMapPush push{m_width, m_rows_count, m_reach, shader::kSilhouetteModeMask};
+    const uint64_t mask_words = uint64_t{shader::silhouetteMaskWords(m_width)} * m_rows_count;
+    const uint64_t map_words =
+        uint64_t{shader::silhouetteMapWords(m_width, m_reach)} * shader::silhouetteMapRows(m_rows_count, m_reach);
     m_pipeline.bind(cmd, m_set);
     m_pipeline.push(cmd, &push, sizeof(push));
-    m_pipeline.dispatch(cmd, strideGroups(row_runs));
+    m_pipeline.dispatch(cmd, strideGroups(mask_words));
     vk::computeBarrier(cmd);
-    push.mode = shader::kSilhouetteModeColumns;
+    push.mode = shader::kSilhouetteModeDilate;
     m_pipeline.push(cmd, &push, sizeof(push));
-    m_pipeline.dispatch(cmd, strideGroups(column_runs));
+    m_pipeline.dispatch(cmd, strideGroups(map_words));
     vk::computeBarrier(cmd);
 }
 

@@ -19,7 +19,7 @@ public:
 
     // Sizes the buffers for a band of `band_rows` x `frame_width` keys and the
     // guard's `reach` (they only grow). Call before recording; map() may be a
-    // new buffer afterwards.
+    // new buffer afterwards. `reach` at most kSilhouetteMaxReach (vktex::Error).
     void prepare(uint32_t frame_width, uint32_t band_rows, uint32_t reach);
     // Records both passes over `keys` (the band, written by earlier commands;
     // the caller orders them before) and a barrier after which compute
@@ -31,7 +31,7 @@ private:
     vk::Context& m_ctx;
     vk::ComputePipeline m_pipeline;
     vk::DescriptorSet m_set;
-    vk::Buffer m_rows, m_map;
+    vk::Buffer m_mask, m_map;
     uint32_t m_width = 0, m_rows_count = 0, m_reach = 0;
 };
 
