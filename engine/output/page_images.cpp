@@ -18,7 +18,9 @@ namespace {
 // "Up" row filter alone (image/png_encode.h) encodes 1.3x (noisy photos) to
 // 2.7x (clean renders) faster than libpng's default adaptive filtering, for
 // files 2-6% larger; level 6 costs 2.5x the time of level 3 for 5% less.
-constexpr int kPngCompressionLevel = 3;
+// Level 1 against 3 on sceaux 175k's pages (2-core machine): output stage
+// 605-610 -> 476-502 ms for a GLB 2.7% larger (26.1 -> 26.8 MB).
+constexpr int kPngCompressionLevel = 1;
 constexpr int kMinJpegQuality = 1, kMaxJpegQuality = 100;
 constexpr int kChannels = 3;
 
