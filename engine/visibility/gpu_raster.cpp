@@ -136,8 +136,12 @@ GpuRasterizer::Impl::Impl(vk::Context& ctx, const RasterMesh& mesh)
                          "raster indices");
     camera_vertices = vk::Buffer(ctx, bytesFor<GpuCameraVertex>(vertex_count), kStorage,
                                  vk::MemoryKind::DeviceLocal, "raster camera vertices");
-    face_raster = vk::Buffer(ctx, bytesFor<GpuFaceRaster>(face_count), kStorage, vk::MemoryKind::DeviceLocal,
-                             "raster faces");
+    // Read back after every photo: on a CPU device host-visible memory is what
+    // the shaders use anyway, and the read needs no staging buffer (a fresh
+    // one per photo cost ~20 ms at 175k faces: allocation, page faults, copy).
+    const vk::MemoryKind face_kind =
+        ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
+    face_raster = vk::Buffer(ctx, bytesFor<GpuFaceRaster>(face_count), kStorage, face_kind, "raster faces");
     clip_list = vk::Buffer(ctx, bytesFor<uint32_t>(face_count), kStorage, vk::MemoryKind::DeviceLocal,
                            "raster clip list");
     counters = vk::Buffer(ctx, sizeof(GpuRasterCounters), kStorage, vk::MemoryKind::HostVisible, "raster counters");
@@ -359,13 +363,22 @@ void GpuRasterizer::downloadKeys(const RasterBand& band, VisibilityBuffer& into)
 }
 
 std::vector<FaceRaster> GpuRasterizer::downloadFaceRaster() const {
-    const std::vector<GpuFaceRaster> gpu =
-        vk::downloadVector<GpuFaceRaster>(m_impl->context, m_impl->face_raster, m_impl->face_count);
-    std::vector<FaceRaster> faces(gpu.size());
-    for (size_t f = 0; f < gpu.size(); ++f) {
-        faces[f].projected_area = gpu[f].projected_area;
-        faces[f].in_front = (gpu[f].flags & shader::kFaceInFront) != 0;
-        faces[f].back_facing = (gpu[f].flags & shader::kFaceBackFacing) != 0;
+    const Impl& s = *m_impl;
+    std::vector<FaceRaster> faces(s.face_count);
+    auto convert = [&faces](const GpuFaceRaster* gpu) {
+        for (size_t f = 0; f < faces.size(); ++f) {
+            faces[f].projected_area = gpu[f].projected_area;
+            faces[f].in_front = (gpu[f].flags & shader::kFaceInFront) != 0;
+            faces[f].back_facing = (gpu[f].flags & shader::kFaceBackFacing) != 0;
+        }
+    };
+    if (s.face_raster.kind() == vk::MemoryKind::HostVisible) {
+        // Every dispatch ended with a fence wait; make the writes visible and read in place.
+        s.context.submitAndWait([](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+        s.face_raster.invalidate();
+        convert(reinterpret_cast<const GpuFaceRaster*>(s.face_raster.mapped()));
+    } else {
+        convert(vk::downloadVector<GpuFaceRaster>(s.context, s.face_raster, s.face_count).data());
     }
     return faces;
 }
