@@ -11,6 +11,7 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "atlas/atlas_raster.h"
 #include "atlas/chart_packing.h"
@@ -335,7 +336,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     // ---- Pass 2: texel sampling, photo after photo.
     StageClock sample_clock(report, "texel sampling");
     const RasterMesh raster_mesh = makeRasterMesh(mesh);
-    const TexelCandidates candidates = texelCandidates(selection, charts);
+    TexelCandidates candidates = texelCandidates(selection, charts);
+    // The selection (every face's scored candidates) is not needed again: it
+    // goes before the largest arrays of the job are allocated.
+    selection = ViewSelection();
     std::vector<std::vector<uint32_t>> page_texels;
     {
         TexelSamplerOptions sampler_options;
@@ -348,7 +352,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.bicubic = options.bicubic;
         sampler_options.work_chunk_tiles = options.texel_work_chunk_tiles;
         // The sampler takes the owner maps; they come back after sampling.
-        GpuTexelSampler sampler(context, raster, mesh, raster_mesh, candidates, sampler_options);
+        GpuTexelSampler sampler(context, raster, mesh, raster_mesh, std::move(candidates), sampler_options);
         std::vector<size_t> needed;
         for (size_t index : photo_list)
             if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);

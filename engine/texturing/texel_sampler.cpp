@@ -5,6 +5,7 @@
 #include <cstring>
 #include <optional>
 #include <span>
+#include <utility>
 
 #include "core/error.h"
 #include "spv/texel_compact_spv.h"
@@ -92,9 +93,9 @@ struct GpuTexelSampler::Impl {
     uint32_t current_photo = 0;
     int frame_height = 0, frame_width = 0;
 
-    Impl(vk::Context& context, const TexelCandidates& c, const TexelSamplerOptions& o)
+    Impl(vk::Context& context, TexelCandidates c, const TexelSamplerOptions& o)
         : ctx(context),
-          candidates(c),
+          candidates(std::move(c)),
           options(o),
           pipeline(context, "texel_sample", texel_sample_spv, shader::kTexelBindingCount, sizeof(TexelSamplePush)),
           compact_pipeline(context, "texel_compact", texel_compact_spv, shader::kTexelBindingCount,
@@ -103,9 +104,10 @@ struct GpuTexelSampler::Impl {
 };
 
 GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, const Mesh& mesh,
-                                 const RasterMesh& raster_mesh, const TexelCandidates& candidates,
+                                 const RasterMesh& raster_mesh, TexelCandidates candidates_in,
                                  const TexelSamplerOptions& options)
-    : m_impl(std::make_unique<Impl>(context, candidates, options)) {
+    : m_impl(std::make_unique<Impl>(context, std::move(candidates_in), options)) {
+    const TexelCandidates& candidates = m_impl->candidates;
     Impl& s = *m_impl;
     if (!(options.depth_tolerance_px >= 0.0) || !std::isfinite(options.depth_tolerance_px))
         throw Error(cat("texel sampling: the depth tolerance must be a finite number of pixels >= 0, got ",

@@ -88,8 +88,9 @@ public:
     // Throws vktex::Error if a page exceeds maxStorageBufferRange at 4 bytes
     // per texel, or sizes disagree.
     // Also throws vktex::Error for a negative or non-finite depth tolerance.
+    // `candidates` is kept (pass an rvalue to hand it over without a copy).
     GpuTexelSampler(vk::Context& context, AtlasRaster& raster, const Mesh& mesh, const RasterMesh& raster_mesh,
-                    const TexelCandidates& candidates, const TexelSamplerOptions& options = {});
+                    TexelCandidates candidates, const TexelSamplerOptions& options = {});
     ~GpuTexelSampler();
     GpuTexelSampler(const GpuTexelSampler&) = delete;
     GpuTexelSampler& operator=(const GpuTexelSampler&) = delete;
