@@ -33,7 +33,8 @@ struct RunResult {
 };
 
 // The stage times of a report written by textureReportJson: the entries of
-// "stages" are objects with "name" then "wall_ms".
+// "stages" are objects with "name" then "wall_ms" (and "overlapped": true for
+// a stage that ran beside the next ones; its name gets " (overlapped)").
 std::vector<std::pair<std::string, double>> readStages(const std::filesystem::path& report) {
     std::ifstream in(report);
     std::stringstream buffer;
@@ -50,7 +51,11 @@ std::vector<std::pair<std::string, double>> readStages(const std::filesystem::pa
         const size_t name_end = text.find('"', name + 9);
         const size_t wall = text.find("\"wall_ms\": ", name_end);
         if (name_end == std::string::npos || wall == std::string::npos) break;
-        out.emplace_back(text.substr(name + 9, name_end - name - 9), std::strtod(text.c_str() + wall + 11, nullptr));
+        const size_t entry_end = std::min(text.find('}', wall), end);
+        const size_t overlapped = text.find("\"overlapped\": true", wall);
+        const bool beside = overlapped != std::string::npos && overlapped < entry_end;
+        out.emplace_back(text.substr(name + 9, name_end - name - 9) + (beside ? " (overlapped)" : ""),
+                         std::strtod(text.c_str() + wall + 11, nullptr));
         pos = wall;
     }
     return out;
