@@ -1,11 +1,15 @@
 // rasterizeAtlas (atlas/atlas_raster.h): ownership at texel centres (shared
 // edges, both windings, no cracks on a jittered mesh), the centroid rule for
 // tiny faces, gutter rings (hand-computed owners, clipped to the chart's
-// rectangle), faces outside every chart, bad input.
+// rectangle), faces outside every chart, bad input; with many charts (the
+// raster splits them over two threads) the same owners and gutter bits as
+// each chart rasterized alone, and overlapping rectangles still in chart
+// order.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -357,6 +361,92 @@ TEST(AtlasRaster, BadInputIsNamed) {
     bad.charts.face_uv.pop_back();
     EXPECT_NE(errorOf(bad.charts, bad.layout, 1).find("expected face UVs for every face (1), got 0"),
               std::string::npos);
+}
+
+// Uniform in [lo, hi) from the raw engine output (std distributions differ
+// between standard libraries).
+double uniform(std::mt19937& rng, double lo, double hi) { return lo + (hi - lo) * (double(rng()) / 4294967296.0); }
+
+// A grid of `columns` x `rows` charts of 20 x 20 texels (gutter 2, rectangles
+// 24 apart plus `spacing`), each a few jittered triangles: a fan over the
+// square, a sliver and a tiny face (the centroid rule).
+Builder chartGrid(int columns, int rows, int spacing, uint32_t seed) {
+    std::mt19937 rng(seed);
+    const int step = 24 + spacing;
+    Builder b({columns * step, rows * step});
+    for (int j = 0; j < rows; ++j)
+        for (int i = 0; i < columns; ++i) {
+            b.chart({i * step, j * step}, {20, 20});
+            const glm::dvec2 c(10 + uniform(rng, -3, 3), 10 + uniform(rng, -3, 3));
+            const std::array<glm::dvec2, 4> corner{glm::dvec2(uniform(rng, 0, 2), uniform(rng, 0, 2)),
+                                                   glm::dvec2(20 - uniform(rng, 0, 2), uniform(rng, 0, 2)),
+                                                   glm::dvec2(20 - uniform(rng, 0, 2), 20 - uniform(rng, 0, 2)),
+                                                   glm::dvec2(uniform(rng, 0, 2), 20 - uniform(rng, 0, 2))};
+            for (int k = 0; k < 4; ++k) b.face({corner[k], corner[(k + 1) % 4], c});
+            b.face({c, c + glm::dvec2(0.3, 0.01), c + glm::dvec2(0.6, 0.02)});    // a sliver
+            b.face({c, c + glm::dvec2(0.1, 0.0), c + glm::dvec2(0.0, 0.1)});      // tiny
+        }
+    return b;
+}
+
+TEST(AtlasRaster, ManyChartsGiveWhatEachChartGivesAlone) {
+    const Builder grid = chartGrid(15, 14, 1, 5);  // 210 charts: split over two threads
+    const AtlasRaster all = rasterizeAtlas(grid.charts, grid.layout, 2);
+    const AtlasPageMap& m = all.pages[0];
+    size_t without = 0, owned = 0, gutters = 0;
+    for (uint32_t c = 0; c < grid.charts.charts.size(); ++c) {
+        const ChartPlacement& pl = grid.layout.placements[c];
+        Builder alone(grid.layout.page_sizes[0]);
+        alone.chart(pl.rect_min, pl.rect_size - 2 * grid.layout.gutter, grid.charts.charts[c].uv_min);
+        const std::vector<uint32_t>& faces = grid.charts.charts[c].faces;
+        for (uint32_t f : faces) alone.face(grid.charts.face_uv[f]);
+        const AtlasRaster one = rasterizeAtlas(alone.charts, alone.layout, 2);
+        without += one.faces_without_texel;
+        const AtlasPageMap& o = one.pages[0];
+        size_t wrong = 0;
+        for (int y = pl.rect_min.y; y < pl.rect_min.y + pl.rect_size.y; ++y)
+            for (int x = pl.rect_min.x; x < pl.rect_min.x + pl.rect_size.x; ++x) {
+                const uint32_t local = ownerAt(o, x, y);
+                const uint32_t expected = local == AtlasPageMap::kFree ? local : faces[local - 1] + 1;
+                const size_t i = static_cast<size_t>(y) * m.width + x;
+                wrong += ownerAt(m, x, y) != expected || m.gutter[i] != o.gutter[i];
+                owned += expected != AtlasPageMap::kFree;
+                gutters += o.gutter[i];
+            }
+        EXPECT_EQ(wrong, 0u) << "chart " << c;
+    }
+    EXPECT_EQ(all.faces_without_texel, without);
+    EXPECT_GT(owned, 210u * 400u);  // the squares are covered ...
+    EXPECT_GT(gutters, 210u * 80u);  // ... and ringed
+    for (size_t f = 0; f < grid.charts.face_uv.size(); ++f) EXPECT_EQ(all.faces[f].page, 0u) << f;
+}
+
+// Overlapping rectangles (the packer never makes them) keep the one-thread
+// rule: the earlier chart takes a contested texel, however many charts.
+TEST(AtlasRaster, OverlappingRectanglesStayInChartOrder) {
+    Builder grid = chartGrid(15, 14, 1, 9);
+    // Chart 105 (where a split by area starts the second thread) moved onto
+    // chart 104 (the first thread's last): split, the later chart would be
+    // drawn first.
+    const ChartPlacement& earlier = grid.layout.placements[104];
+    ChartPlacement& last = grid.layout.placements[105];
+    const glm::ivec2 shift = earlier.rect_min + glm::ivec2(3, 2) - last.rect_min;
+    last.rect_min += shift;
+    last.origin += glm::dvec2(shift);
+    const AtlasRaster all = rasterizeAtlas(grid.charts, grid.layout, 2);
+    const AtlasPageMap& m = all.pages[0];
+    const std::vector<uint32_t>& first = grid.charts.charts[104].faces;
+    const std::vector<uint32_t>& moved = grid.charts.charts[105].faces;
+    size_t first_wins = 0, moved_wins = 0;
+    for (int y = last.rect_min.y; y < last.rect_min.y + 21; ++y)
+        for (int x = last.rect_min.x; x < last.rect_min.x + 21; ++x) {
+            const uint32_t own = ownerAt(m, x, y);
+            if (own == AtlasPageMap::kFree) continue;
+            first_wins += std::find(first.begin(), first.end(), own - 1) != first.end();
+            moved_wins += std::find(moved.begin(), moved.end(), own - 1) != moved.end();
+        }
+    EXPECT_GT(first_wins, 300u);
+    EXPECT_EQ(moved_wins, 0u);  // all its texels there were taken by the earlier chart
 }
 
 }  // namespace

@@ -11,6 +11,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
+#include <map>
+#include <queue>
+#include <thread>
+#include <utility>
 
 #include "core/error.h"
 #include "core/huge_pages.h"
@@ -29,6 +34,12 @@ constexpr double kMaxCorner = 4.0 * kMaxPageSide;
 // diagonals in row-major order (up-left, up-right, down-left, down-right).
 constexpr int kNeighbourDx[8] = {-1, 1, 0, 0, -1, 1, -1, 1};
 constexpr int kNeighbourDy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
+
+// Owner value of a free texel queued for the current gutter ring (never a
+// face: face indices stay below 2^32 - 1).
+constexpr uint32_t kQueued = 0xFFFFFFFFu;
+// Charts a thread must have before the raster is split in two.
+constexpr size_t kParallelMinCharts = 64;
 
 struct Fixed {
     int64_t x = 0, y = 0;
@@ -114,26 +125,30 @@ uint32_t gutterOwner(const ChartContext& ctx, const std::vector<uint32_t>& chart
         const int nx = x + kNeighbourDx[n], ny = y + kNeighbourDy[n];
         if (!ctx.clip.contains(nx, ny)) continue;
         const uint32_t o = ctx.map->owner[static_cast<size_t>(ny) * ctx.map->width + nx];
-        if (o != AtlasPageMap::kFree && chart_of_face[o - 1] == ctx.chart) return o;
+        if (o != AtlasPageMap::kFree && o != kQueued && chart_of_face[o - 1] == ctx.chart) return o;
     }
     return AtlasPageMap::kFree;
 }
 
-// Gutter rings: each reads the owners as the previous ring left them.
-void growGutter(const ChartContext& ctx, const std::vector<uint32_t>& chart_of_face, int rings) {
-    // A texel is marked gutter when it is queued for its ring; its owner is
+// Gutter rings: each reads the owners as the previous ring left them. The
+// texels given as gutter are appended to `gutter` (their page's bits are set
+// by the caller: a bit vector's words are shared with neighbouring charts).
+void growGutter(const ChartContext& ctx, const std::vector<uint32_t>& chart_of_face, int rings,
+                std::vector<size_t>& gutter) {
+    // A texel is marked kQueued when it is queued for its ring; its owner is
     // set once the whole ring is found (each ring reads the owners as the last
-    // one left them). So a free texel already marked is queued: not twice.
+    // one left them, and gutterOwner skips queued texels). So a texel already
+    // marked is not queued twice.
     AtlasPageMap& m = *ctx.map;
     std::vector<std::pair<size_t, uint32_t>> ring, next;
     for (int r = 0; r < rings; ++r) {
         next.clear();
         auto consider = [&](int x, int y) {
             const size_t idx = static_cast<size_t>(y) * m.width + x;
-            if (m.owner[idx] != AtlasPageMap::kFree || m.gutter[idx]) return;
+            if (m.owner[idx] != AtlasPageMap::kFree) return;
             const uint32_t o = gutterOwner(ctx, chart_of_face, x, y);
             if (o == AtlasPageMap::kFree) return;
-            m.gutter[idx] = true;
+            m.owner[idx] = kQueued;
             next.emplace_back(idx, o);
         };
         if (r == 0) {
@@ -149,7 +164,10 @@ void growGutter(const ChartContext& ctx, const std::vector<uint32_t>& chart_of_f
                 }
             }
         }
-        for (const auto& [idx, o] : next) m.owner[idx] = o;
+        for (const auto& [idx, o] : next) {
+            m.owner[idx] = o;
+            gutter.push_back(idx);
+        }
         if (next.empty()) break;
         std::swap(ring, next);
     }
@@ -186,6 +204,41 @@ void checkInput(const ChartSet& charts, const AtlasLayout& layout, int gutter) {
     }
 }
 
+// Whether the clipped rectangles of the charts on each page are pairwise
+// disjoint (the packer places them so; the parallel raster relies on it). A
+// sweep down the page: the rectangles met so far that reach below the new
+// one's top are the active ones, disjoint in x, kept ordered by x0.
+bool clipsDisjoint(const std::vector<Clip>& clips, const std::vector<uint32_t>& page_of, size_t pages) {
+    std::vector<std::vector<uint32_t>> on_page(pages);
+    for (uint32_t c = 0; c < clips.size(); ++c)
+        if (clips[c].x0 < clips[c].x1 && clips[c].y0 < clips[c].y1) on_page[page_of[c]].push_back(c);
+    for (std::vector<uint32_t>& list : on_page) {
+        std::sort(list.begin(), list.end(), [&](uint32_t a, uint32_t b) { return clips[a].y0 < clips[b].y0; });
+        std::map<int, int> active;  // x0 -> x1
+        using Bottom = std::pair<int, int>;  // (y1, x0)
+        std::priority_queue<Bottom, std::vector<Bottom>, std::greater<Bottom>> bottoms;
+        for (uint32_t c : list) {
+            const Clip& r = clips[c];
+            while (!bottoms.empty() && bottoms.top().first <= r.y0) {
+                active.erase(bottoms.top().second);
+                bottoms.pop();
+            }
+            auto next = active.lower_bound(r.x0);
+            if (next != active.end() && next->first < r.x1) return false;
+            if (next != active.begin() && std::prev(next)->second > r.x0) return false;
+            active.emplace(r.x0, r.x1);
+            bottoms.emplace(r.y1, r.x0);
+        }
+    }
+    return true;
+}
+
+// What one thread's charts leave for the caller to combine.
+struct ChartsDone {
+    std::vector<std::vector<size_t>> gutter;  // per page, texels given as gutter
+    size_t faces_without_texel = 0;
+};
+
 }  // namespace
 
 AtlasRaster rasterizeAtlas(const ChartSet& charts, const AtlasLayout& layout, int gutter) {
@@ -201,16 +254,26 @@ AtlasRaster rasterizeAtlas(const ChartSet& charts, const AtlasLayout& layout, in
     }
     out.faces.resize(charts.chart_of_face.size());
 
-    std::vector<uint32_t> orphans;  // faces of the current chart that took no texel
-    for (uint32_t c = 0; c < charts.charts.size(); ++c) {
+    const size_t chart_count = charts.charts.size();
+    std::vector<Clip> clips(chart_count);
+    std::vector<uint32_t> page_of(chart_count);
+    for (size_t c = 0; c < chart_count; ++c) {
+        const ChartPlacement& pl = layout.placements[c];
+        const AtlasPageMap& m = out.pages[pl.page];
+        clips[c] = {std::max(pl.rect_min.x, 0), std::max(pl.rect_min.y, 0),
+                    std::min(pl.rect_min.x + pl.rect_size.x, m.width), std::min(pl.rect_min.y + pl.rect_size.y, m.height)};
+        page_of[c] = pl.page;
+    }
+
+    // One chart: its faces, the centroid rule for those that took no texel,
+    // its gutter rings. It writes only inside its own rectangle.
+    auto rasterChart = [&](uint32_t c, ChartsDone& done, std::vector<uint32_t>& orphans) {
         const Chart& chart = charts.charts[c];
         const ChartPlacement& pl = layout.placements[c];
         ChartContext ctx;
         ctx.map = &out.pages[pl.page];
         ctx.chart = c;
-        ctx.clip = {std::max(pl.rect_min.x, 0), std::max(pl.rect_min.y, 0),
-                    std::min(pl.rect_min.x + pl.rect_size.x, ctx.map->width),
-                    std::min(pl.rect_min.y + pl.rect_size.y, ctx.map->height)};
+        ctx.clip = clips[c];
         orphans.clear();
         for (uint32_t f : chart.faces) {
             FaceTexels& ft = out.faces[f];
@@ -235,9 +298,42 @@ AtlasRaster rasterizeAtlas(const ChartSet& charts, const AtlasLayout& layout, in
             if (texel && *texel == AtlasPageMap::kFree)
                 *texel = f + 1;
             else
-                ++out.faces_without_texel;
+                ++done.faces_without_texel;
         }
-        if (gutter > 0) growGutter(ctx, charts.chart_of_face, gutter);
+        if (gutter > 0) growGutter(ctx, charts.chart_of_face, gutter, done.gutter[pl.page]);
+    };
+    auto rasterCharts = [&](uint32_t first, uint32_t last, ChartsDone& done) {
+        done.gutter.resize(out.pages.size());
+        std::vector<uint32_t> orphans;  // faces of the current chart that took no texel
+        for (uint32_t c = first; c < last; ++c) rasterChart(c, done, orphans);
+    };
+
+    // Charts write only inside their rectangles, so where those are disjoint
+    // two threads can take half the charts each (split by rectangle area) and
+    // the owners are the same as one thread's; the gutter bits, whose words
+    // neighbouring charts share, are set afterwards.
+    std::array<ChartsDone, 2> done;
+    const bool parallel = std::thread::hardware_concurrency() > 1 && chart_count >= 2 * kParallelMinCharts &&
+                          clipsDisjoint(clips, page_of, out.pages.size());
+    if (parallel) {
+        double total = 0;
+        for (const Clip& r : clips) total += double(r.x1 - r.x0) * double(r.y1 - r.y0);
+        uint32_t split = 0;
+        for (double area = 0; split < chart_count && area < total / 2; ++split)
+            area += double(clips[split].x1 - clips[split].x0) * double(clips[split].y1 - clips[split].y0);
+        split = static_cast<uint32_t>(std::clamp<size_t>(split, kParallelMinCharts, chart_count - kParallelMinCharts));
+        std::future<void> second = std::async(std::launch::async, [&] {
+            rasterCharts(split, static_cast<uint32_t>(chart_count), done[1]);
+        });
+        rasterCharts(0, split, done[0]);
+        second.get();
+    } else {
+        rasterCharts(0, static_cast<uint32_t>(chart_count), done[0]);
+    }
+    for (const ChartsDone& d : done) {
+        out.faces_without_texel += d.faces_without_texel;
+        for (size_t p = 0; p < d.gutter.size(); ++p)
+            for (size_t idx : d.gutter[p]) out.pages[p].gutter[idx] = true;
     }
     return out;
 }

@@ -52,6 +52,11 @@ struct AtlasRaster {
     size_t faces_without_texel = 0; // charted faces that own no texel (even after the centroid rule)
 };
 
+// Where the charts' rectangles on each page are disjoint (as the packer
+// places them) and there are enough charts, two threads take half of them
+// each; the result is the same as one thread's (charts write only inside
+// their rectangles). Overlapping rectangles are rasterized on one thread in
+// chart order (the earlier chart keeps a contested texel).
 // `gutter` rings (<= layout.gutter). Throws vktex::Error if sizes disagree, a
 // chart's face list disagrees with chart_of_face, a placement names a missing
 // page, or a corner is not finite (naming the chart or face).
