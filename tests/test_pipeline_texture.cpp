@@ -13,6 +13,7 @@
 #include "pipeline/texture_job.h"
 #include "scene/mesh.h"
 #include "scene/textured_model_read.h"
+#include "selection/view_selection.h"
 #include "support/cli_run.h"
 #include "support/synthetic_scene.h"
 #include "support/texel_check.h"
@@ -55,13 +56,16 @@ protected:
     }
 };
 
-void expectAnalyticTexels(vk::Context& ctx, bool distorted) {
+// `term`: the view selection's data term (GMI makes the statistics gather the
+// gradient integral; the default, area, leaves it out).
+void expectAnalyticTexels(vk::Context& ctx, bool distorted, DataTerm term = DataTerm::Area) {
     test::TempDir tmp;
     test::writeSceneDir(test::wallWithColumnScene(distorted), tmp.path());
     TextureJobOptions o;
     o.scene.scene_dir = tmp.path();
     o.mesh = tmp.path() / "mesh.ply";
     o.output = tmp.path() / "out.glb";
+    o.data_term = term;
     NoProgress quiet;
     const TextureJobReport report = runTextureJob(ctx, o, quiet);
     EXPECT_EQ(report.faces, 14u);
@@ -84,6 +88,10 @@ void expectAnalyticTexels(vk::Context& ctx, bool distorted) {
 TEST_F(TextureJob, AtlasTexelsMatchTheAnalyticColours) { expectAnalyticTexels(ctx(), false); }
 
 TEST_F(TextureJob, AtlasTexelsMatchTheAnalyticColoursThroughOpenCvDistortion) { expectAnalyticTexels(ctx(), true); }
+
+TEST_F(TextureJob, AtlasTexelsMatchTheAnalyticColoursWithTheGmiDataTerm) {
+    expectAnalyticTexels(ctx(), true, DataTerm::Gmi);
+}
 
 // The photo sampling filter (measured: edge RMS 18.7 bilinear, 16.8
 // bicubic; texels off inside cells 120 / 96 of 44949). Bicubic keeps every texel away from checker
