@@ -17,7 +17,7 @@ layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[
 layout(std430, binding = kTexelBindingTexels) readonly buffer Texels { uint texels[]; };
 layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
 layout(std430, binding = kTexelBindingTiles) readonly buffer Tiles { uint tiles[]; };
-layout(std430, binding = kTexelBindingParams) readonly buffer Params { TexelPhotoParams params; };
+layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingWork) writeonly buffer Work { uint work[]; };
 layout(std430, binding = kTexelBindingWorkCount) buffer WorkCount { uint work_count; };
 

@@ -54,7 +54,7 @@ VKTEX_CONST(uint, kTexelBindingRanks, 3);   // uint ranks[] per mesh face: this 
 VKTEX_CONST(uint, kTexelBindingTiles, 4);   // uint tiles[]: tile indices (ty * tiles_x + tx) of this page
 VKTEX_CONST(uint, kTexelBindingKeys, 5);    // uint64_t keys[]: the band, band_rows x frame_width
 VKTEX_CONST(uint, kTexelBindingPhoto, 6);   // uint photo[]: packed RGBA8, alpha 0 = masked
-VKTEX_CONST(uint, kTexelBindingParams, 7);  // TexelPhotoParams (one)
+VKTEX_CONST(uint, kTexelBindingParams, 7);  // TexelPhotoParams (one), a uniform block (std140: see the struct)
 VKTEX_CONST(uint, kTexelBindingAffine, 8);  // TexelAffineGpu[] per mesh face (kTexelFlagAffine; else a stub)
 VKTEX_CONST(uint, kTexelBindingAccum, 9);   // uvec4 accum[] per page texel (kTexelFlagBlend; else a stub)
 VKTEX_CONST(uint, kTexelBindingSilhouette, 10);  // uint map[]: the band's silhouette map (silhouette_map_shared.h;
@@ -123,6 +123,8 @@ struct TexelAffineGpu {
     vec4 b;
 };
 
+// Read as a std140 uniform block: vec4 and 4-byte scalar members only, so
+// std140 places them where the host's std430-like layout does.
 struct TexelPhotoParams {
     CameraModelGpu camera;   // the real photo and the ideal frame (face_stats_cpu.h cameraModelGpu)
     vec4 rotation0;          // world -> camera rotation rows (w = 0)

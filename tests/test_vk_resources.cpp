@@ -190,6 +190,7 @@ TEST_F(Resources, DescriptorSetChecksBindingsAndCompleteness) {
     EXPECT_ERROR_CONTAINS(set.bindBuffer(5, buffer), "binding 5 is a storage image, not a storage buffer");
     EXPECT_ERROR_CONTAINS(set.bindStorageImage(4, image), "binding 4 is a combined image sampler, not a storage image");
     EXPECT_ERROR_CONTAINS(set.bindSampledImage(0, image, sampler), "binding 0 is a storage buffer");
+    EXPECT_ERROR_CONTAINS(set.bindUniformBuffer(1, buffer), "binding 1 is a storage buffer, not a uniform buffer");
     EXPECT_ERROR_CONTAINS(set.bindBuffer(0, buffer, 32, 64), "got 64 bytes at offset 32");
 
     set.bindBuffer(0, buffer);

@@ -59,6 +59,14 @@ TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
 
 }  // namespace
 
+// Both passes' layout: storage buffers, the per-photo parameters a uniform
+// buffer (kTexelBindingParams).
+std::vector<vk::BindingKind> texelBindings() {
+    std::vector<vk::BindingKind> kinds(shader::kTexelBindingCount, vk::BindingKind::StorageBuffer);
+    kinds[shader::kTexelBindingParams] = vk::BindingKind::UniformBuffer;
+    return kinds;
+}
+
 struct GpuTexelSampler::Impl {
     vk::Context& ctx;
     uint32_t face_count = 0;
@@ -97,8 +105,8 @@ struct GpuTexelSampler::Impl {
         : ctx(context),
           candidates(std::move(c)),
           options(o),
-          pipeline(context, "texel_sample", texel_sample_spv, shader::kTexelBindingCount, sizeof(TexelSamplePush)),
-          compact_pipeline(context, "texel_compact", texel_compact_spv, shader::kTexelBindingCount,
+          pipeline(context, "texel_sample", texel_sample_spv, texelBindings(), sizeof(TexelSamplePush)),
+          compact_pipeline(context, "texel_compact", texel_compact_spv, texelBindings(),
                            sizeof(TexelSamplePush)),
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
@@ -163,7 +171,8 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kStorage,
                          vk::MemoryKind::HostVisible, "texel ranks");
-    s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), kStorage, vk::MemoryKind::HostVisible, "texel params");
+    s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                          vk::MemoryKind::HostVisible, "texel params");
 
     constexpr uint32_t kTileTexels = shader::kTexelTileSide * shader::kTexelTileSide;
     if (options.work_chunk_tiles == 0) throw Error("texel sampler: the work list must hold at least one tile");
@@ -260,7 +269,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             set->bindBuffer(shader::kTexelBindingFaces, s.faces);
             set->bindBuffer(shader::kTexelBindingRanks, s.ranks);
             set->bindBuffer(shader::kTexelBindingTiles, page.tiles);
-            set->bindBuffer(shader::kTexelBindingParams, s.params);
+            set->bindUniformBuffer(shader::kTexelBindingParams, s.params);
             set->bindBuffer(shader::kTexelBindingAffine, s.affine);
             set->bindBuffer(shader::kTexelBindingAccum, page.accum);
             set->bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);

@@ -107,6 +107,16 @@ void DescriptorSet::bindBuffer(uint32_t binding, const Buffer& buffer, VkDeviceS
     write(binding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &info, nullptr);
 }
 
+void DescriptorSet::bindUniformBuffer(uint32_t binding, const Buffer& buffer) {
+    check(binding, BindingKind::UniformBuffer);
+    const VkDeviceSize limit = m_context->limits().maxUniformBufferRange;
+    if (buffer.size() > limit)
+        throw Error(cat("descriptor set of pipeline '", m_pipeline_name, "': binding ", binding, ": a uniform buffer of ",
+                        buffer.size(), " bytes, more than this device's maxUniformBufferRange of ", limit));
+    const VkDescriptorBufferInfo info{buffer.handle(), 0, VK_WHOLE_SIZE};
+    write(binding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &info, nullptr);
+}
+
 void DescriptorSet::bindStorageImage(uint32_t binding, const Image& image) {
     check(binding, BindingKind::StorageImage);
     const VkDescriptorImageInfo info{VK_NULL_HANDLE, image.view(), VK_IMAGE_LAYOUT_GENERAL};

@@ -37,6 +37,9 @@ public:
     // or of another kind. Range in bytes; VK_WHOLE_SIZE = to the end.
     void bindBuffer(uint32_t binding, const Buffer& buffer, VkDeviceSize offset = 0,
                     VkDeviceSize range = VK_WHOLE_SIZE);
+    // A uniform buffer (BindingKind::UniformBuffer), the whole of `buffer`
+    // (at most maxUniformBufferRange bytes, else vktex::Error).
+    void bindUniformBuffer(uint32_t binding, const Buffer& buffer);
     void bindStorageImage(uint32_t binding, const Image& image);                          // GENERAL
     void bindSampledImage(uint32_t binding, const Image& image, const Sampler& sampler);  // SHADER_READ_ONLY_OPTIMAL
 

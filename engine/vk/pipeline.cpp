@@ -21,6 +21,7 @@ VkDescriptorType descriptorType(BindingKind kind) {
         case BindingKind::StorageBuffer: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         case BindingKind::StorageImage: return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         case BindingKind::CombinedImageSampler: return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        case BindingKind::UniformBuffer: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     }
     return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 }
@@ -30,6 +31,7 @@ const char* bindingKindName(BindingKind kind) {
         case BindingKind::StorageBuffer: return "storage buffer";
         case BindingKind::StorageImage: return "storage image";
         case BindingKind::CombinedImageSampler: return "combined image sampler";
+        case BindingKind::UniformBuffer: return "uniform buffer";
     }
     return "?";
 }

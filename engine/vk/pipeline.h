@@ -20,6 +20,10 @@ enum class BindingKind {
     StorageBuffer,         // layout(std430, binding = i) buffer
     StorageImage,          // layout(binding = i, <format>) uniform image2D, used in GENERAL layout
     CombinedImageSampler,  // layout(binding = i) uniform sampler2D, used in SHADER_READ_ONLY_OPTIMAL
+    UniformBuffer,         // layout(std140, binding = i) uniform Block: per-dispatch constants too large
+                           // for push constants. On lavapipe a storage-buffer load is a loop over the
+                           // SIMD lanes even at a uniform address; a uniform block at a uniform offset
+                           // is read once and broadcast.
 };
 
 const char* bindingKindName(BindingKind kind);
