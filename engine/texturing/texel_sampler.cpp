@@ -57,8 +57,6 @@ TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
     return out;
 }
 
-}  // namespace
-
 // Both passes' layout: storage buffers, the per-photo parameters a uniform
 // buffer (kTexelBindingParams).
 std::vector<vk::BindingKind> texelBindings() {
@@ -66,6 +64,8 @@ std::vector<vk::BindingKind> texelBindings() {
     kinds[shader::kTexelBindingParams] = vk::BindingKind::UniformBuffer;
     return kinds;
 }
+
+}  // namespace
 
 struct GpuTexelSampler::Impl {
     vk::Context& ctx;
