@@ -423,14 +423,6 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         push.tiles_x = tilesAcross(page.width);
         push.band_y0 = static_cast<uint32_t>(band.y0);
         push.band_rows = static_cast<uint32_t>(band.height);
-        // Orders the rasterizer's passes, uploads, fills and the previous
-        // pass of earlier submissions against this one.
-        auto allBefore = [](VkCommandBuffer cmd) {
-            constexpr VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-            constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
-                                             VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-            vk::memoryBarrier(cmd, stages, access, stages, access);
-        };
         auto grid = [](uint32_t groups) {
             const uint32_t x = std::min<uint32_t>(groups, 65535u);
             return std::pair<uint32_t, uint32_t>(x, (groups + x - 1) / x);
@@ -443,7 +435,7 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
             push.tile_count = static_cast<uint32_t>(std::min(chunk, tiles.size() - first));
             const bool with_map = build_map && first == 0;
             s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-                allBefore(cmd);
+                vk::allBeforeBarrier(cmd);
                 if (with_map) {
                     if (timer) timer->begin(cmd, "silhouette map");
                     s.silhouette->record(cmd, keys);
@@ -463,7 +455,7 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
             std::memcpy(&push.work_count, s.work_count.mapped(), sizeof(uint32_t));
             if (push.work_count == 0) continue;
             s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-                allBefore(cmd);
+                vk::allBeforeBarrier(cmd);
                 if (timer) timer->begin(cmd, "texel sample");
                 const auto [gx, gy] = grid(vk::groupCount(push.work_count, shader::kTexelTileSide * shader::kTexelTileSide));
                 s.pipeline.bind(cmd, page.set);

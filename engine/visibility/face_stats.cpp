@@ -26,15 +26,6 @@ using shader::PhotoGradientPush;
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 
-// Orders everything this queue did before (dispatches, fills, copies of earlier
-// submissions) against the compute and transfer work recorded after it.
-void allBefore(VkCommandBuffer cmd) {
-    constexpr VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-    constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
-                                     VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-    vk::memoryBarrier(cmd, stages, access, stages, access);
-}
-
 // Workgroups for `items` invocations of grid-stride shaders: at least one, at
 // most what one dispatch dimension is guaranteed to hold.
 uint32_t strideGroups(uint64_t items, uint32_t group_size) {
@@ -49,10 +40,6 @@ uint32_t strideGroups(uint64_t items, uint32_t group_size) {
 // readback buffer is copied in the same submission as the work.
 bool sharesHostMemory(const vk::Context& context) {
     return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-}
-
-std::vector<vk::BindingKind> storageBindings(uint32_t count) {
-    return std::vector<vk::BindingKind>(count, vk::BindingKind::StorageBuffer);
 }
 
 // The accumulate and sub-pixel passes' specialization: kWithGmi.
@@ -109,10 +96,10 @@ GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces, bool gmi)
       host_memory(sharesHostMemory(context)),
       gradient_pipeline(context, "photo_gradient", photo_gradient_spv, 2, sizeof(PhotoGradientPush)),
       accumulate_pipeline(context, "face_stats_accumulate", face_stats_accumulate_spv,
-                          storageBindings(shader::kFaceStatsBindingCount), sizeof(FaceStatsPush),
+                          shader::kFaceStatsBindingCount, sizeof(FaceStatsPush),
                           gmiSpecialization(gmi)),
       subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv,
-                        storageBindings(shader::kFaceStatsBindingCount), sizeof(FaceStatsPush),
+                        shader::kFaceStatsBindingCount, sizeof(FaceStatsPush),
                         gmiSpecialization(gmi)),
       runs_pipeline(context, "face_stats_runs", face_stats_runs_spv, shader::kFaceStatsBindingCount,
                     sizeof(FaceStatsPush)) {
@@ -252,7 +239,7 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
     const uint64_t strips = uint64_t{vk::groupCount(push.width, shader::kGradientStripWidth)} *
                             vk::groupCount(push.height, shader::kGradientStripRows);
     s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-        allBefore(cmd);
+        vk::allBeforeBarrier(cmd);
         if (!s.host_memory) {
             const VkBufferCopy region{0, 0, bytes};
             vkCmdCopyBuffer(cmd, s.photo_staging.handle(), s.photo.handle(), 1, &region);
@@ -316,7 +303,7 @@ void GpuFaceStats::accumulateBand(const BandBuffers& buffers, const RasterView& 
     // every vector, so accumulate invocations with empty runs would cost as
     // much as the others; the count sizes the accumulate dispatch.
     s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-        allBefore(cmd);
+        vk::allBeforeBarrier(cmd);
         if (first_band) {
             FaceStatsPush normals_push = push;
             normals_push.mode = shader::kSubpixelModeNormals;
@@ -331,7 +318,7 @@ void GpuFaceStats::accumulateBand(const BandBuffers& buffers, const RasterView& 
     uint32_t listed = 0;
     std::memcpy(&listed, s.run_count.mapped(), sizeof(uint32_t));
     s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-        allBefore(cmd);
+        vk::allBeforeBarrier(cmd);
         if (listed > 0) {
             s.timed(cmd, timer, "face stats accumulate", s.accumulate_pipeline, s.accumulate_set, push,
                     strideGroups(listed, shader::kFaceStatsGroupSize));
@@ -358,7 +345,7 @@ std::vector<FaceViewStats> GpuFaceStats::finishPhoto(uint32_t photo_index, const
     // One submission: the samples, then (without shared memory) every sum
     // copied into the readback buffer; then one pass over mapped memory.
     s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-        allBefore(cmd);
+        vk::allBeforeBarrier(cmd);
         s.timed(cmd, nullptr, nullptr, s.subpixel_pipeline, s.subpixel_set, push,
                 strideGroups(s.face_count, shader::kFaceStatsGroupSize));
         if (!s.host_memory) {

@@ -43,15 +43,6 @@ constexpr uint64_t kMaxChunksPerFace =
 // Counters per work entry in the samples pass: in front, in photo, visible.
 constexpr uint64_t kCountsPerFace = 3;
 
-// Orders everything this queue did before against the transfers and
-// dispatches recorded after it (fence waits alone make no memory dependency).
-void allBefore(VkCommandBuffer cmd) {
-    constexpr VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-    constexpr VkAccessFlags access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
-                                     VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-    vk::memoryBarrier(cmd, stages, access, stages, access);
-}
-
 class GpuRayCaster final : public RayCaster {
 public:
     GpuRayCaster(vk::Context& context, const RasterMesh& mesh, uint32_t max_batch_items);
@@ -150,7 +141,7 @@ void GpuRayCaster::submit(const vk::ComputePipeline& pipeline, const vk::Descrip
                           const RayCastParams& params, const RayCastPush& push, const vk::Buffer* clear,
                           VkDeviceSize clear_bytes) {
     m_ctx.submitAndWait([&](VkCommandBuffer cmd) {
-        allBefore(cmd);
+        vk::allBeforeBarrier(cmd);
         vkCmdUpdateBuffer(cmd, m_params.handle(), 0, sizeof(RayCastParams), &params);
         if (clear) vkCmdFillBuffer(cmd, clear->handle(), 0, clear_bytes, 0);
         vk::transferToComputeBarrier(cmd);

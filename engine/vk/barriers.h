@@ -22,5 +22,9 @@ void transferToComputeBarrier(VkCommandBuffer cmd);
 void computeToTransferBarrier(VkCommandBuffer cmd);
 // Any device write -> host reads (after the fence wait), for mapped readback.
 void deviceToHostBarrier(VkCommandBuffer cmd);
+// Everything this queue ran before (dispatches, fills, copies, in this and
+// earlier submissions) -> the compute and transfer work recorded after it.
+// Fence waits alone make no memory dependency between submissions.
+void allBeforeBarrier(VkCommandBuffer cmd);
 
 }  // namespace vktex::vk

@@ -46,9 +46,11 @@ uint32_t groupCount(uint64_t items, uint32_t group_size) {
 }
 
 ComputePipeline::ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
-                                 uint32_t storage_buffers, uint32_t push_constant_size)
+                                 uint32_t storage_buffers, uint32_t push_constant_size,
+                                 std::span<const uint32_t> specialization)
     : ComputePipeline(context, std::move(name), spirv,
-                      std::vector<BindingKind>(storage_buffers, BindingKind::StorageBuffer), push_constant_size) {}
+                      std::vector<BindingKind>(storage_buffers, BindingKind::StorageBuffer), push_constant_size,
+                      specialization) {}
 
 ComputePipeline::ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
                                  std::vector<BindingKind> bindings, uint32_t push_constant_size,

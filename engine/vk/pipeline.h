@@ -47,7 +47,8 @@ public:
                     std::span<const uint32_t> specialization = {});
     // Shorthand: `storage_buffers` storage buffers at bindings 0..n-1.
     ComputePipeline(Context& context, std::string name, std::span<const uint32_t> spirv,
-                    uint32_t storage_buffers, uint32_t push_constant_size);
+                    uint32_t storage_buffers, uint32_t push_constant_size,
+                    std::span<const uint32_t> specialization = {});
     ~ComputePipeline();
     ComputePipeline(ComputePipeline&& other) noexcept;
     ComputePipeline& operator=(ComputePipeline&& other) noexcept;
