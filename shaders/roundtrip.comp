@@ -1,6 +1,8 @@
 // Round trip through every GPU feature the later stages rely on: storage
 // buffers, push constants, 64-bit buffer atomicMin (the compute rasterizer's
-// depth test packs depth and triangle id into one uint64), and an rgba8 texture
+// depth test packs depth and triangle id into one uint64) of keys read as
+// (low, high) word pairs from a uniform texel buffer (how texel sampling reads
+// the rasterizer's keys), and an rgba8 texture
 // read through a sampler and written to a storage image (texel sampling).
 // One invocation per element; each part ignores indices past its own count.
 #version 450
@@ -14,7 +16,7 @@ layout(local_size_x = kRoundTripGroupSize) in;
 
 layout(std430, binding = kRoundTripBindingIn) readonly buffer InValues { float in_values[]; };
 layout(std430, binding = kRoundTripBindingOut) writeonly buffer OutValues { float out_values[]; };
-layout(std430, binding = kRoundTripBindingKeys) readonly buffer Keys { uint64_t keys[]; };
+layout(binding = kRoundTripBindingKeys) uniform usamplerBuffer keys;  // R32G32_UINT: low word, high word
 layout(std430, binding = kRoundTripBindingBins) buffer Bins { uint64_t bins[]; };
 layout(binding = kRoundTripBindingTexture) uniform sampler2D texture_in;
 layout(binding = kRoundTripBindingImage, rgba8) uniform writeonly image2D image_out;
@@ -30,7 +32,7 @@ void main() {
         precise float shifted = scaled + pc.offset;
         out_values[i] = shifted;
     }
-    if (i < pc.key_count) atomicMin(bins[i % pc.bin_count], keys[i]);
+    if (i < pc.key_count) atomicMin(bins[i % pc.bin_count], packUint2x32(texelFetch(keys, int(i)).xy));
     if (i < pc.image_width * pc.image_height) {
         const ivec2 texel = ivec2(i % pc.image_width, i / pc.image_width);
         // Texel centres with NEAREST filtering return the stored texel exactly.

@@ -68,7 +68,7 @@ static_assert(offsetof(RoundTripPush, image_height) == 24);
 // Bindings of roundtrip.comp (set 0).
 VKTEX_CONST(uint, kRoundTripBindingIn, 0);      // float in_values[]
 VKTEX_CONST(uint, kRoundTripBindingOut, 1);     // float out_values[]
-VKTEX_CONST(uint, kRoundTripBindingKeys, 2);    // uint64_t keys[]
+VKTEX_CONST(uint, kRoundTripBindingKeys, 2);    // uint64_t keys[], a uniform texel buffer (R32G32_UINT)
 VKTEX_CONST(uint, kRoundTripBindingBins, 3);    // uint64_t bins[] (atomicMin targets)
 VKTEX_CONST(uint, kRoundTripBindingTexture, 4); // sampler2D, rgba8
 VKTEX_CONST(uint, kRoundTripBindingImage, 5);   // image2D rgba8, written

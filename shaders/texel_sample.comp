@@ -15,14 +15,18 @@ layout(std430, binding = kTexelBindingTexels) buffer Texels { uint texels[]; };
 layout(std430, binding = kTexelBindingFaces) readonly buffer Faces { TexelFaceGpu faces[]; };
 layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
 layout(std430, binding = kTexelBindingWork) readonly buffer Work { uint work[]; };
-layout(std430, binding = kTexelBindingKeys) readonly buffer Keys { uint64_t keys[]; };
-layout(std430, binding = kTexelBindingPhoto) readonly buffer Photo { uint photo[]; };
+// The band's keys as (face, inverted depth bits) pairs: a texel fetch is one
+// gather on lavapipe, a storage-buffer load a loop over the lanes.
+layout(binding = kTexelBindingKeys) uniform usamplerBuffer keys;
+layout(binding = kTexelBindingPhoto) uniform usamplerBuffer photo;  // packed RGBA8 as R32_UINT texels
 layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
 layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
 layout(std430, binding = kTexelBindingSilhouette) readonly buffer Silhouette { uint silhouette[]; };
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
+
+uint photoTexel(uint i) { return texelFetch(photo, int(i)).x; }
 
 const int kPixelOtherBand = -1;  // outside this band: decided by another dispatch
 const int kPixelFails = 0;
@@ -34,7 +38,7 @@ int pixelPasses(int x, int y, uint face, float z) {
     if (x < 0 || y < 0 || x >= int(params.frame_width) || y >= int(params.frame_height)) return kPixelFails;
     if (y < int(pc.band_y0) || y >= int(pc.band_y0 + pc.band_rows)) return kPixelOtherBand;
     if ((params.flags & kTexelFlagNoDepthTest) != 0u) return kPixelPasses;
-    const uint64_t key = keys[uint(y - int(pc.band_y0)) * params.frame_width + uint(x)];
+    const uint64_t key = packUint2x32(texelFetch(keys, int(uint(y - int(pc.band_y0)) * params.frame_width + uint(x))).xy);
     if (key == kEmptyKey) return kPixelEmpty;
     if (keyFace(key) == face) return 1;
     const float inv_z = keyInverseDepth(key);
@@ -63,7 +67,7 @@ bool bicubicRgb(vec2 pos, out vec3 rgb) {
         precise vec3 row = vec3(0.0f);
         for (int i = 0; i < 4; ++i) {
             const int xx = clamp(int(fx) - 1 + i, 0, last_x);
-            const uint t = photo[uint(yy) * params.photo_width + uint(xx)];
+            const uint t = photoTexel(uint(yy) * params.photo_width + uint(xx));
             if (maskedTexel(t)) return false;
             row += wx[i] * unpackRgb8(t);
         }
@@ -127,7 +131,7 @@ void main() {
         const int py = int(floor(ideal.y));
         const bool finite = !isnan(ideal.x) && !isnan(ideal.y) && abs(ideal.x) < 1e9f && abs(ideal.y) < 1e9f;
         if (finite && affine_valid && insidePhoto(pos, params.photo_width, params.photo_height) &&
-            !maskedTexel(photo[nearestTexel(pos, params.photo_width)])) {
+            !maskedTexel(photoTexel(nearestTexel(pos, params.photo_width)))) {
             const int own_pixel = pixelPasses(px, py, face, cam.z);
             if (own_pixel == kPixelOtherBand) {
                 decided_elsewhere = true;
@@ -155,16 +159,16 @@ void main() {
                         uint row = uint(sy - int(pc.band_y0)) * params.frame_width + uint(sx);
                         for (int dy = 0; dy < kStrictSide; ++dy, row += params.frame_width)
                             for (int dx = 0; dx < kStrictSide; ++dx) {
-                                const uint64_t key = keys[row + uint(dx)];
-                                precise float ratio = cam.z * keyInverseDepth(key);
-                                strict = strict && (keyFace(key) == face || ratio <= limit);
+                                const uvec2 key = texelFetch(keys, int(row + uint(dx))).xy;
+                                precise float ratio = cam.z * uintBitsToFloat(0xFFFFFFFFu - key.y);
+                                strict = strict && (key.x == face || ratio <= limit);
                             }
                     }
                 }
                 // The silhouette guard: no background anywhere near.
                 if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) strict = !nearBackground(sx, sy);
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
-                const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
+                const uint t00 = photoTexel(t.i00), t10 = photoTexel(t.i10), t01 = photoTexel(t.i01), t11 = photoTexel(t.i11);
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
                 code = texelCode(strict, rank);
                 if (blend && strict) {

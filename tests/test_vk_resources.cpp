@@ -14,6 +14,7 @@
 #include "shared.h"
 #include "support/vk_test.h"
 #include "vk/buffer.h"
+#include "vk/buffer_view.h"
 #include "vk/commands.h"
 #include "vk/descriptor_set.h"
 #include "vk/image.h"
@@ -47,7 +48,7 @@ constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 
 std::vector<BindingKind> roundTripBindings() {
     using enum BindingKind;
-    return {StorageBuffer, StorageBuffer, StorageBuffer, StorageBuffer, CombinedImageSampler, StorageImage};
+    return {StorageBuffer, StorageBuffer, UniformTexelBuffer, StorageBuffer, CombinedImageSampler, StorageImage};
 }
 
 TEST(MemoryType, PrefersExtraFlagsInOrderAndHonoursTypeBits) {
@@ -123,12 +124,17 @@ TEST_F(Resources, TransfersRejectOutOfRangeAndMisalignedRequests) {
 TEST_F(Resources, MovedFromBufferIsEmptyAndMovedToOwnsIt) {
     Buffer a(ctx(), 32, kStorage, MemoryKind::HostVisible);
     const VkBuffer handle = a.handle();
+    const uint64_t id = a.id();
+    EXPECT_NE(id, 0u);
     Buffer b(std::move(a));
     EXPECT_FALSE(a.valid());
+    EXPECT_EQ(a.id(), 0u);
     EXPECT_EQ(b.handle(), handle);
     Buffer c(ctx(), 8, kStorage, MemoryKind::DeviceLocal);
+    EXPECT_NE(c.id(), id);  // ids are unique even where a handle is reused
     c = std::move(b);  // destroys c's old buffer
     EXPECT_EQ(c.handle(), handle);
+    EXPECT_EQ(c.id(), id);
     EXPECT_EQ(c.size(), 32u);
     // Validation (TearDown) reports any double destroy or leak.
 }
@@ -192,16 +198,45 @@ TEST_F(Resources, DescriptorSetChecksBindingsAndCompleteness) {
     EXPECT_ERROR_CONTAINS(set.bindSampledImage(0, image, sampler), "binding 0 is a storage buffer");
     EXPECT_ERROR_CONTAINS(set.bindUniformBuffer(1, buffer), "binding 1 is a storage buffer, not a uniform buffer");
     EXPECT_ERROR_CONTAINS(set.bindBuffer(0, buffer, 32, 64), "got 64 bytes at offset 32");
+    EXPECT_ERROR_CONTAINS(set.bindBuffer(2, buffer), "binding 2 is a uniform texel buffer, not a storage buffer");
+    const Buffer texels(ctx(), 64, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, MemoryKind::DeviceLocal);
+    const BufferView view(ctx(), texels, VK_FORMAT_R32G32_UINT, 0, 64, "keys");
+    EXPECT_ERROR_CONTAINS(set.bindTexelBuffer(3, view), "binding 3 is a storage buffer, not a uniform texel buffer");
+    EXPECT_ERROR_CONTAINS(set.bindTexelBuffer(2, BufferView()), "binding 2: expected a buffer view, got an empty one");
 
     set.bindBuffer(0, buffer);
     set.bindBuffer(1, buffer, 16, 32);
     EXPECT_EQ(set.unboundBindings(),
-              (std::vector<std::string>{"binding 2 (storage buffer)", "binding 3 (storage buffer)",
+              (std::vector<std::string>{"binding 2 (uniform texel buffer)", "binding 3 (storage buffer)",
                                         "binding 4 (combined image sampler)", "binding 5 (storage image)"}));
     EXPECT_ERROR_CONTAINS(ctx().submitAndWait([&](VkCommandBuffer cmd) { pipeline.bind(cmd, set); }),
-                          "descriptor set has unbound binding 2 (storage buffer), binding 3");
+                          "descriptor set has unbound binding 2 (uniform texel buffer), binding 3");
+    set.bindTexelBuffer(2, view);
+    EXPECT_EQ(set.unboundBindings().front(), "binding 3 (storage buffer)");
     EXPECT_ERROR_CONTAINS(ctx().submitAndWait([&](VkCommandBuffer cmd) { other.bind(cmd, set); }),
                           "compute pipeline 'other': the descriptor set was made for pipeline 'roundtrip'");
+}
+
+TEST_F(Resources, BufferViewRejectsRangesFormatsAndOffsetsItCannotRead) {
+    const Buffer buffer(ctx(), 256, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, MemoryKind::DeviceLocal);
+    EXPECT_ERROR_CONTAINS(BufferView(ctx(), buffer, VK_FORMAT_R16_UNORM, 0, 64, "photo"),
+                          "texel buffer 'photo': format 70 is not one the engine reads");
+    EXPECT_ERROR_CONTAINS(BufferView(ctx(), buffer, VK_FORMAT_R32G32_UINT, 0, 60, "keys"),
+                          "texel buffer 'keys': expected a range of whole 8-byte texels, got 60 bytes");
+    EXPECT_ERROR_CONTAINS(BufferView(ctx(), buffer, VK_FORMAT_R32_UINT, 0, 0, "keys"),
+                          "expected a range of whole 4-byte texels, got 0 bytes");
+    EXPECT_ERROR_CONTAINS(BufferView(ctx(), buffer, VK_FORMAT_R32_UINT, 0, 512, "keys"),
+                          "texel buffer 'keys': expected a range inside the 256-byte buffer, got 512 bytes at offset 0");
+    const VkDeviceSize alignment = ctx().limits().minTexelBufferOffsetAlignment;
+    if (alignment > 4)
+        EXPECT_ERROR_CONTAINS(BufferView(ctx(), buffer, VK_FORMAT_R32_UINT, 4, 64, "keys"),
+                              cat("offset 4 is not a multiple of this device's minTexelBufferOffsetAlignment of ",
+                                  alignment));
+    BufferView moved(ctx(), buffer, VK_FORMAT_R32_UINT, 0, 256, "keys");
+    EXPECT_TRUE(moved.valid());
+    const BufferView to(std::move(moved));
+    EXPECT_FALSE(moved.valid());  // NOLINT(bugprone-use-after-move): moved-from state is specified
+    EXPECT_TRUE(to.valid());
 }
 
 TEST_F(Resources, TimerScopesMustNestAndBeClosed) {

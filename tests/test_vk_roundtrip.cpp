@@ -1,5 +1,6 @@
 // End-to-end proof that the device does what the later stages rely on: buffer
-// upload/dispatch/readback with exact float results, 64-bit buffer atomicMin,
+// upload/dispatch/readback with exact float results, 64-bit buffer atomicMin
+// of keys read through a uniform texel buffer,
 // texture sampling into a storage image, image transfers and GPU timestamps.
 // Every comparison is exact and names the first differing element.
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include "support/vk_test.h"
 #include "vk/barriers.h"
 #include "vk/buffer.h"
+#include "vk/buffer_view.h"
 #include "vk/descriptor_set.h"
 #include "vk/image.h"
 #include "vk/pipeline.h"
@@ -67,12 +69,13 @@ public:
         : m_ctx(ctx),
           m_in(in),
           m_pipeline(ctx, "roundtrip", roundtrip_spv,
-                     {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer,
+                     {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::UniformTexelBuffer,
                       BindingKind::StorageBuffer, BindingKind::CombinedImageSampler, BindingKind::StorageImage},
                      sizeof(RoundTripPush)),
           m_values_in(ctx, bytes(in.values), kStorage, MemoryKind::DeviceLocal, "values in"),
           m_values_out(ctx, bytes(in.values), kStorage, MemoryKind::DeviceLocal, "values out"),
-          m_keys(ctx, bytes(in.keys), kStorage, MemoryKind::DeviceLocal, "keys"),
+          m_keys(ctx, bytes(in.keys), VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, MemoryKind::DeviceLocal, "keys"),
+          m_keys_view(ctx, m_keys, VK_FORMAT_R32G32_UINT, 0, bytes(in.keys), "keys"),
           m_bins(ctx, in.bin_count * sizeof(uint64_t), kStorage, MemoryKind::DeviceLocal, "bins"),
           m_texture(ctx, in.image_width, in.image_height, VK_FORMAT_R8G8B8A8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT,
                     "texture"),
@@ -86,7 +89,7 @@ public:
         uploadImage(ctx, m_texture, in.texels.data(), in.texels.size(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
         m_set.bindBuffer(shader::kRoundTripBindingIn, m_values_in);
         m_set.bindBuffer(shader::kRoundTripBindingOut, m_values_out);
-        m_set.bindBuffer(shader::kRoundTripBindingKeys, m_keys);
+        m_set.bindTexelBuffer(shader::kRoundTripBindingKeys, m_keys_view);
         m_set.bindBuffer(shader::kRoundTripBindingBins, m_bins);
         m_set.bindSampledImage(shader::kRoundTripBindingTexture, m_texture, m_sampler);
         m_set.bindStorageImage(shader::kRoundTripBindingImage, m_image_out);
@@ -134,7 +137,9 @@ private:
     Context& m_ctx;
     RoundTripInputs m_in;
     ComputePipeline m_pipeline;
-    Buffer m_values_in, m_values_out, m_keys, m_bins;
+    Buffer m_values_in, m_values_out, m_keys;
+    BufferView m_keys_view;
+    Buffer m_bins;
     Image m_texture, m_image_out;
     Sampler m_sampler;
     DescriptorSet m_set;

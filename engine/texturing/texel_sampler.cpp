@@ -15,6 +15,7 @@
 #include "visibility/face_stats_cpu.h"
 #include "vk/barriers.h"
 #include "vk/buffer.h"
+#include "vk/buffer_view.h"
 #include "vk/descriptor_set.h"
 #include "vk/pipeline.h"
 #include "vk/transfer.h"
@@ -62,6 +63,8 @@ TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
 std::vector<vk::BindingKind> texelBindings() {
     std::vector<vk::BindingKind> kinds(shader::kTexelBindingCount, vk::BindingKind::StorageBuffer);
     kinds[shader::kTexelBindingParams] = vk::BindingKind::UniformBuffer;
+    kinds[shader::kTexelBindingKeys] = vk::BindingKind::UniformTexelBuffer;
+    kinds[shader::kTexelBindingPhoto] = vk::BindingKind::UniformTexelBuffer;
     return kinds;
 }
 
@@ -85,9 +88,14 @@ struct GpuTexelSampler::Impl {
     };
     std::vector<Page> pages;
     vk::Buffer faces, ranks, photo, params;
+    vk::BufferViewCache photo_view;  // the photo's packed RGBA8 as R32_UINT texels
     // The silhouette guard's per-band map (guard on), else a stub binding.
     std::optional<GpuSilhouetteMap> silhouette;
     vk::Buffer silhouette_stub;
+    // The band's keys as a texel buffer (sampleBand), and a one-texel stub
+    // for the compact pass, which never reads them.
+    vk::BufferViewCache keys_view;
+    vk::BufferView keys_stub_view;
     // Affine mode: per face its page corners and local 3D corners (to map
     // each photo's corner projections), and the per-photo maps.
     std::vector<FaceTexels> face_texels;
@@ -182,7 +190,9 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
                               vk::MemoryKind::HostVisible, "texel work count");
 
     if (options.silhouette_px >= 0) s.silhouette.emplace(s.ctx);
-    s.silhouette_stub = vk::Buffer(s.ctx, 16, kStorage, vk::MemoryKind::DeviceLocal, "silhouette map stub");
+    s.silhouette_stub = vk::Buffer(s.ctx, 16, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
+                                   vk::MemoryKind::DeviceLocal, "silhouette map stub");
+    s.keys_stub_view = vk::BufferView(s.ctx, s.silhouette_stub, VK_FORMAT_R32G32_UINT, 0, 8, "texel keys stub");
 
     const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
     std::vector<uint32_t> photos_here;
@@ -261,8 +271,8 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         // pass never reads them and keeps the stub.
         page.set = vk::DescriptorSet(s.ctx, s.pipeline);
         page.compact_set = vk::DescriptorSet(s.ctx, s.compact_pipeline);
-        page.compact_set.bindBuffer(shader::kTexelBindingKeys, s.silhouette_stub);
-        page.compact_set.bindBuffer(shader::kTexelBindingPhoto, s.silhouette_stub);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.keys_stub_view);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.keys_stub_view);
         for (vk::DescriptorSet* set : {&page.set, &page.compact_set}) {
             set->bindBuffer(shader::kTexelBindingOwner, page.owner);
             set->bindBuffer(shader::kTexelBindingTexels, page.texels);
@@ -341,8 +351,10 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     checkPhotoMatchesCamera(image, camera);
     const VkDeviceSize bytes = packedPhotoBytes(image, s.ctx.limits().maxStorageBufferRange, "texel sampling");
     if (!s.photo.valid() || s.photo.size() < bytes) {
-        s.photo = vk::Buffer(s.ctx, bytes, kStorage, vk::MemoryKind::HostVisible, "texel photo");
-        for (Impl::Page& page : s.pages) page.set.bindBuffer(shader::kTexelBindingPhoto, s.photo);
+        s.photo = vk::Buffer(s.ctx, bytes, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, vk::MemoryKind::HostVisible,
+                             "texel photo");
+        const vk::BufferView& texels = s.photo_view.view(s.ctx, s.photo, VK_FORMAT_R32_UINT, bytes, "texel photo");
+        for (Impl::Page& page : s.pages) page.set.bindTexelBuffer(shader::kTexelBindingPhoto, texels);
     }
     // No earlier dispatch is pending: every call here ends with submitAndWait.
     packPhotoRgba8(image, std::span<uint32_t>(reinterpret_cast<uint32_t*>(s.photo.mapped()),
@@ -416,7 +428,9 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         }
         std::memcpy(page.tiles.mapped(), tiles.data(), tiles.size() * sizeof(uint32_t));
         page.tiles.flush();
-        page.set.bindBuffer(shader::kTexelBindingKeys, keys);
+        const VkDeviceSize key_bytes = VkDeviceSize(band.height) * VkDeviceSize(s.frame_width) * sizeof(uint64_t);
+        page.set.bindTexelBuffer(shader::kTexelBindingKeys,
+                                 s.keys_view.view(s.ctx, keys, VK_FORMAT_R32G32_UINT, key_bytes, "texel keys"));
         TexelSamplePush push{};
         push.page_width = static_cast<uint32_t>(page.width);
         push.page_height = static_cast<uint32_t>(page.height);

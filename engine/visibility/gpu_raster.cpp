@@ -74,6 +74,11 @@ struct GpuRasterizer::Impl {
     Impl(vk::Context& context, const RasterMesh& mesh);
 
     VkDeviceSize storageRange() const { return context.limits().maxStorageBufferRange; }
+    // A band's keys are one storage buffer (written) and one R32G32_UINT texel
+    // buffer (read by the passes after the raster).
+    VkDeviceSize keyBandLimit() const {
+        return std::min<VkDeviceSize>(storageRange(), VkDeviceSize{context.limits().maxTexelBufferElements} * kKeyBytes);
+    }
     void checkBinding(VkDeviceSize bytes, const char* what) const;
     void ensureKeyCapacity(VkDeviceSize bytes);
     void ensureWorkLists(uint64_t triangles, uint64_t items);
@@ -169,7 +174,9 @@ void GpuRasterizer::Impl::checkBinding(VkDeviceSize bytes, const char* what) con
 
 void GpuRasterizer::Impl::ensureKeyCapacity(VkDeviceSize bytes) {
     if (keys.valid() && keys.size() >= bytes) return;
-    keys = vk::Buffer(context, bytes, kStorage, vk::MemoryKind::DeviceLocal, "raster keys");
+    // Also read as a texel buffer (texel sampling).
+    keys = vk::Buffer(context, bytes, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, vk::MemoryKind::DeviceLocal,
+                      "raster keys");
     setup_set.bindBuffer(shader::kSetupBindingKeys, keys);
     clip_set.bindBuffer(shader::kSetupBindingKeys, keys);
     tile_set.bindBuffer(shader::kTileBindingKeys, keys);
@@ -313,7 +320,7 @@ void GpuRasterizer::setWorkListCapacity(uint32_t triangles, uint32_t tile_items)
 
 std::vector<RasterBand> GpuRasterizer::bands(const IdealFrame& frame) const {
     return gpu_raster::planBands(frame.width, frame.height, std::min<uint64_t>(m_impl->max_band_bytes,
-                                                                               m_impl->storageRange()));
+                                                                               m_impl->keyBandLimit()));
 }
 
 void GpuRasterizer::rasterizeBand(const RasterView& view, const RasterBand& band, vk::GpuTimer* timer) {
@@ -327,7 +334,7 @@ void GpuRasterizer::rasterizeBand(const RasterView& view, const RasterBand& band
     if (!(view.near_plane > 0.0f) || !std::isfinite(view.near_plane))
         throw Error(cat("GPU rasterizer: expected a positive finite near plane, got ", view.near_plane));
     const VkDeviceSize band_bytes = static_cast<VkDeviceSize>(band.height) * frame.width * kKeyBytes;
-    const uint64_t limit = std::min<uint64_t>(m_impl->max_band_bytes, m_impl->storageRange());
+    const uint64_t limit = std::min<uint64_t>(m_impl->max_band_bytes, m_impl->keyBandLimit());
     if (band_bytes > limit)
         throw Error(cat("GPU rasterizer: a band of ", frame.width, "x", band.height, " pixels needs ", band_bytes,
                         " bytes of keys, more than the ", limit, " allowed per band (use bands())"));

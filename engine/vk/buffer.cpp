@@ -1,6 +1,7 @@
 #include "vk/buffer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <utility>
 
 #include "core/error.h"
@@ -8,9 +9,14 @@
 #include "vk/context.h"
 
 namespace vktex::vk {
+namespace {
+
+std::atomic<uint64_t> g_next_buffer_id{1};
+
+}  // namespace
 
 Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind, const char* name)
-    : m_context(&context), m_size(size), m_kind(kind) {
+    : m_context(&context), m_size(size), m_kind(kind), m_id(g_next_buffer_id.fetch_add(1)) {
     const char* label = name ? name : "buffer";
     if (size == 0) throw Error(cat("Vulkan ", label, ": expected a size > 0 bytes, got 0"));
 
@@ -63,7 +69,8 @@ Buffer::Buffer(Buffer&& other) noexcept
       m_allocation_size(std::exchange(other.m_allocation_size, 0)),
       m_kind(other.m_kind),
       m_coherent(other.m_coherent),
-      m_mapped(std::exchange(other.m_mapped, nullptr)) {}
+      m_mapped(std::exchange(other.m_mapped, nullptr)),
+      m_id(std::exchange(other.m_id, 0)) {}
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
     if (this != &other) {
@@ -76,6 +83,7 @@ Buffer& Buffer::operator=(Buffer&& other) noexcept {
         m_kind = other.m_kind;
         m_coherent = other.m_coherent;
         m_mapped = std::exchange(other.m_mapped, nullptr);
+        m_id = std::exchange(other.m_id, 0);
     }
     return *this;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 
 #include <vulkan/vulkan.h>
@@ -32,6 +33,9 @@ public:
     VkDeviceSize size() const { return m_size; }
     MemoryKind kind() const { return m_kind; }
     bool valid() const { return m_buffer != VK_NULL_HANDLE; }
+    // Unique per buffer made in this process (0: none). Tells a buffer apart
+    // from a later one that happens to get the same handle (BufferViewCache).
+    uint64_t id() const { return m_id; }
 
     // HostVisible only (throws vktex::Error otherwise): the persistent mapping of
     // all size() bytes.
@@ -59,6 +63,7 @@ private:
     MemoryKind m_kind = MemoryKind::DeviceLocal;
     bool m_coherent = false;
     std::byte* m_mapped = nullptr;
+    uint64_t m_id = 0;
 };
 
 }  // namespace vktex::vk

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "vk/buffer.h"
+#include "vk/buffer_view.h"
 #include "vk/check.h"
 #include "vk/context.h"
 #include "vk/image.h"
@@ -86,7 +87,7 @@ void DescriptorSet::check(uint32_t binding, BindingKind kind) const {
 }
 
 void DescriptorSet::write(uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
-                          const VkDescriptorImageInfo* image) {
+                          const VkDescriptorImageInfo* image, const VkBufferView* texel_view) {
     VkWriteDescriptorSet write{};
     write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     write.dstSet = m_set;
@@ -95,6 +96,7 @@ void DescriptorSet::write(uint32_t binding, VkDescriptorType type, const VkDescr
     write.descriptorType = type;
     write.pBufferInfo = buffer;
     write.pImageInfo = image;
+    write.pTexelBufferView = texel_view;
     vkUpdateDescriptorSets(m_context->device(), 1, &write, 0, nullptr);
     m_bound[binding] = true;
 }
@@ -115,6 +117,15 @@ void DescriptorSet::bindUniformBuffer(uint32_t binding, const Buffer& buffer) {
                         buffer.size(), " bytes, more than this device's maxUniformBufferRange of ", limit));
     const VkDescriptorBufferInfo info{buffer.handle(), 0, VK_WHOLE_SIZE};
     write(binding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &info, nullptr);
+}
+
+void DescriptorSet::bindTexelBuffer(uint32_t binding, const BufferView& view) {
+    check(binding, BindingKind::UniformTexelBuffer);
+    if (!view.valid())
+        throw Error(cat("descriptor set of pipeline '", m_pipeline_name, "': binding ", binding,
+                        ": expected a buffer view, got an empty one"));
+    const VkBufferView handle = view.handle();
+    write(binding, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, nullptr, nullptr, &handle);
 }
 
 void DescriptorSet::bindStorageImage(uint32_t binding, const Image& image) {

@@ -15,6 +15,7 @@
 namespace vktex::vk {
 
 class Buffer;
+class BufferView;
 class Context;
 class Image;
 class Sampler;
@@ -40,6 +41,8 @@ public:
     // A uniform buffer (BindingKind::UniformBuffer), the whole of `buffer`
     // (at most maxUniformBufferRange bytes, else vktex::Error).
     void bindUniformBuffer(uint32_t binding, const Buffer& buffer);
+    // A uniform texel buffer (BindingKind::UniformTexelBuffer).
+    void bindTexelBuffer(uint32_t binding, const BufferView& view);
     void bindStorageImage(uint32_t binding, const Image& image);                          // GENERAL
     void bindSampledImage(uint32_t binding, const Image& image, const Sampler& sampler);  // SHADER_READ_ONLY_OPTIMAL
 
@@ -50,7 +53,7 @@ public:
 private:
     void check(uint32_t binding, BindingKind kind) const;
     void write(uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* buffer,
-               const VkDescriptorImageInfo* image);
+               const VkDescriptorImageInfo* image, const VkBufferView* texel_view = nullptr);
     void release();
 
     Context* m_context = nullptr;

@@ -22,6 +22,7 @@ VkDescriptorType descriptorType(BindingKind kind) {
         case BindingKind::StorageImage: return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         case BindingKind::CombinedImageSampler: return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         case BindingKind::UniformBuffer: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        case BindingKind::UniformTexelBuffer: return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     }
     return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 }
@@ -32,6 +33,7 @@ const char* bindingKindName(BindingKind kind) {
         case BindingKind::StorageImage: return "storage image";
         case BindingKind::CombinedImageSampler: return "combined image sampler";
         case BindingKind::UniformBuffer: return "uniform buffer";
+        case BindingKind::UniformTexelBuffer: return "uniform texel buffer";
     }
     return "?";
 }

@@ -24,6 +24,9 @@ enum class BindingKind {
                            // for push constants. On lavapipe a storage-buffer load is a loop over the
                            // SIMD lanes even at a uniform address; a uniform block at a uniform offset
                            // is read once and broadcast.
+    UniformTexelBuffer,    // layout(binding = i) uniform usamplerBuffer (or samplerBuffer), read with
+                           // texelFetch through a vk::BufferView: one gather on lavapipe where a
+                           // storage-buffer load is a loop over the lanes (vk/buffer_view.h).
 };
 
 const char* bindingKindName(BindingKind kind);
