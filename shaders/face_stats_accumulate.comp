@@ -15,12 +15,13 @@
 
 #include "face_stats_shared.h"
 #include "visibility_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kFaceStatsGroupSize) in;
 
-layout(std430, binding = kFaceStatsBindingKeys) readonly buffer Keys { uint64_t keys[]; };
-layout(std430, binding = kFaceStatsBindingPhoto) readonly buffer Photo { uint photo[]; };
-layout(std430, binding = kFaceStatsBindingGradient) readonly buffer Gradient { float gradient[]; };
+layout(binding = kFaceStatsBindingKeys) uniform usamplerBuffer keys;  // texel_fetch_glsl.h
+layout(binding = kFaceStatsBindingPhoto) uniform usamplerBuffer photo;
+layout(binding = kFaceStatsBindingGradient) uniform samplerBuffer gradient;
 layout(std430, binding = kFaceStatsBindingSumGmi) buffer SumGmi { uint64_t sum_gmi[]; };
 layout(std430, binding = kFaceStatsBindingSumCos) buffer SumCos { uint64_t sum_cos[]; };
 layout(std430, binding = kFaceStatsBindingSumR) buffer SumR { uint64_t sum_r[]; };
@@ -67,13 +68,13 @@ void main() {
         // The row's keys slide through registers: each is loaded once as the
         // right neighbour and then serves as the pixel and the left neighbour.
         const uint row_start = row * pc.frame_width;
-        uint64_t left = x0 > 0u ? keys[row_start + x0 - 1u] : kEmptyKey;
-        uint64_t right = keys[row_start + x0];
+        uint64_t left = x0 > 0u ? fetchKey(keys, row_start + x0 - 1u) : kEmptyKey;
+        uint64_t right = fetchKey(keys, row_start + x0);
         for (uint x = x0; x < x1; ++x) {
             const uint64_t key = right;
             const uint64_t key_left = left;
             const uint i = row_start + x;
-            right = x + 1u < pc.frame_width ? keys[i + 1u] : kEmptyKey;
+            right = x + 1u < pc.frame_width ? fetchKey(keys, i + 1u) : kEmptyKey;
             left = key;
             const uint face = keyFace(key);
             if (key == kEmptyKey || face >= pc.face_count) continue;
@@ -86,18 +87,20 @@ void main() {
             const vec2 pos = normalizedToPhotoPixel(pc.camera, ideal);
             if (!insidePhoto(pos, pc.photo_width, pc.photo_height)) continue;
             const BilinearTaps t = bilinearTaps(pos, pc.photo_width, pc.photo_height);
-            const uint t00 = photo[t.i00], t10 = photo[t.i10], t01 = photo[t.i01], t11 = photo[t.i11];
+            const uint t00 = fetchUint(photo, t.i00), t10 = fetchUint(photo, t.i10), t01 = fetchUint(photo, t.i01),
+                       t11 = fetchUint(photo, t.i11);
             // The texel containing pos is one of the four taps (nearestTexel:
             // the second column/row exactly when the weight is >= 1/2).
             if (maskedTexel(t.ty >= 0.5f ? (t.tx >= 0.5f ? t11 : t01) : (t.tx >= 0.5f ? t10 : t00))) continue;
             const vec3 colour = bilerpRgb8(t00, t10, t01, t11, t.tx, t.ty);
             if (kWithGmi) {
-                const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
+                const float g = bilerp(fetchFloat(gradient, t.i00), fetchFloat(gradient, t.i10), fetchFloat(gradient, t.i01),
+                                       fetchFloat(gradient, t.i11), t.tx, t.ty);
                 const bool inside =
                     (x == 0u || sameSurface(key, key_left, pc.depth_tolerance)) &&
                     (x + 1u == pc.frame_width || sameSurface(key, right, pc.depth_tolerance)) &&
-                    (row == 0u || sameSurface(key, keys[i - pc.frame_width], pc.depth_tolerance)) &&
-                    (row + 1u == pc.band_rows || sameSurface(key, keys[i + pc.frame_width], pc.depth_tolerance));
+                    (row == 0u || sameSurface(key, fetchKey(keys, i - pc.frame_width), pc.depth_tolerance)) &&
+                    (row + 1u == pc.band_rows || sameSurface(key, fetchKey(keys, i + pc.frame_width), pc.depth_tolerance));
                 if (inside) acc_gmi += toFixed(g);
             }
             acc_cos += toFixed(viewCosine(normal, vec3(ideal, 1.0f)));

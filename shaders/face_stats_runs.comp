@@ -12,10 +12,11 @@
 
 #include "face_stats_shared.h"
 #include "visibility_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kFaceStatsGroupSize) in;
 
-layout(std430, binding = kFaceStatsBindingKeys) readonly buffer Keys { uint64_t keys[]; };
+layout(binding = kFaceStatsBindingKeys) uniform usamplerBuffer keys;  // texel_fetch_glsl.h
 layout(std430, binding = kFaceStatsBindingRuns) writeonly buffer Runs { uint runs[]; };
 layout(std430, binding = kFaceStatsBindingRunCount) buffer RunCount { uint run_count; };
 
@@ -30,7 +31,7 @@ void main() {
         const uint x0 = (id % runs_per_row) * kFaceStatsRunLength;
         const uint x1 = min(x0 + kFaceStatsRunLength, pc.frame_width);
         bool any_key = false;
-        for (uint x = x0; x < x1; ++x) any_key = any_key || keys[row * pc.frame_width + x] != kEmptyKey;
+        for (uint x = x0; x < x1; ++x) any_key = any_key || fetchKey(keys, row * pc.frame_width + x) != kEmptyKey;
         const uvec4 ballot = subgroupBallot(any_key);
         const uint count = subgroupBallotBitCount(ballot);
         uint base = 0u;

@@ -13,15 +13,16 @@
 
 #include "face_stats_shared.h"
 #include "visibility_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kFaceStatsGroupSize) in;
 
-layout(std430, binding = kFaceStatsBindingKeys) readonly buffer Keys { uint64_t keys[]; };
+layout(binding = kFaceStatsBindingKeys) uniform usamplerBuffer keys;  // texel_fetch_glsl.h
 layout(std430, binding = kFaceStatsBindingCameraVertices) readonly buffer Vertices { GpuCameraVertex vertices[]; };
 layout(std430, binding = kFaceStatsBindingIndices) readonly buffer Indices { uint indices[]; };
 layout(std430, binding = kFaceStatsBindingFaceRaster) readonly buffer Faces { GpuFaceRaster faces[]; };
-layout(std430, binding = kFaceStatsBindingPhoto) readonly buffer Photo { uint photo[]; };
-layout(std430, binding = kFaceStatsBindingGradient) readonly buffer Gradient { float gradient[]; };
+layout(binding = kFaceStatsBindingPhoto) uniform usamplerBuffer photo;
+layout(binding = kFaceStatsBindingGradient) uniform samplerBuffer gradient;
 layout(std430, binding = kFaceStatsBindingSumGmi) writeonly buffer SumGmi { uint64_t sum_gmi[]; };
 layout(std430, binding = kFaceStatsBindingSumCos) writeonly buffer SumCos { uint64_t sum_cos[]; };
 layout(std430, binding = kFaceStatsBindingSumR) writeonly buffer SumR { uint64_t sum_r[]; };
@@ -40,14 +41,16 @@ void testFace(uint f, vec3 centre, vec2 ideal) {
     if (!(pixel.x >= 0.0f && pixel.x < float(pc.frame_width))) return;
     if (!(pixel.y >= float(pc.band_y0) && pixel.y < float(pc.band_y0 + pc.band_rows))) return;
     const uint index = (uint(pixel.y) - pc.band_y0) * pc.frame_width + uint(pixel.x);
-    if (subpixelDepthPasses(centre.z, keys[index], pc.depth_tolerance)) subpixel[f] = 1u;
+    if (subpixelDepthPasses(centre.z, fetchKey(keys, index), pc.depth_tolerance)) subpixel[f] = 1u;
 }
 
 void sampleFace(uint f, vec3 a, vec3 b, vec3 c, vec3 centre, vec2 pos) {
     const BilinearTaps t = bilinearTaps(pos, pc.photo_width, pc.photo_height);
-    const vec3 colour = bilerpRgb8(photo[t.i00], photo[t.i10], photo[t.i01], photo[t.i11], t.tx, t.ty);
+    const vec3 colour = bilerpRgb8(fetchUint(photo, t.i00), fetchUint(photo, t.i10), fetchUint(photo, t.i01),
+                                   fetchUint(photo, t.i11), t.tx, t.ty);
     if (kWithGmi) {
-        const float g = bilerp(gradient[t.i00], gradient[t.i10], gradient[t.i01], gradient[t.i11], t.tx, t.ty);
+        const float g = bilerp(fetchFloat(gradient, t.i00), fetchFloat(gradient, t.i10), fetchFloat(gradient, t.i01),
+                               fetchFloat(gradient, t.i11), t.tx, t.ty);
         sum_gmi[f] = toFixed(g);
     }
     sum_cos[f] = toFixed(viewCosine(faceNormal(a, b, c), centre));
@@ -79,7 +82,7 @@ void main() {
         const vec2 ideal = cameraToNormalized(centre);
         const vec2 pos = normalizedToPhotoPixel(pc.camera, ideal);
         if (!insidePhoto(pos, pc.photo_width, pc.photo_height)) continue;
-        if (maskedTexel(photo[nearestTexel(pos, pc.photo_width)])) continue;
+        if (maskedTexel(fetchUint(photo, nearestTexel(pos, pc.photo_width)))) continue;
         if (pc.mode == kSubpixelModeTest) testFace(f, centre, ideal);
         else sampleFace(f, a, b, c, centre, pos);
     }

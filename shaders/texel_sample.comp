@@ -7,6 +7,7 @@
 #include "texel_sample_shared.h"
 #include "face_stats_shared.h"
 #include "silhouette_map_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
 
@@ -15,9 +16,7 @@ layout(std430, binding = kTexelBindingTexels) buffer Texels { uint texels[]; };
 layout(std430, binding = kTexelBindingFaces) readonly buffer Faces { TexelFaceGpu faces[]; };
 layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
 layout(std430, binding = kTexelBindingWork) readonly buffer Work { uint work[]; };
-// The band's keys as (face, inverted depth bits) pairs: a texel fetch is one
-// gather on lavapipe, a storage-buffer load a loop over the lanes.
-layout(binding = kTexelBindingKeys) uniform usamplerBuffer keys;
+layout(binding = kTexelBindingKeys) uniform usamplerBuffer keys;  // texel_fetch_glsl.h
 layout(binding = kTexelBindingPhoto) uniform usamplerBuffer photo;  // packed RGBA8 as R32_UINT texels
 layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
@@ -25,8 +24,6 @@ layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
 layout(std430, binding = kTexelBindingSilhouette) readonly buffer Silhouette { uint silhouette[]; };
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
-
-uint photoTexel(uint i) { return texelFetch(photo, int(i)).x; }
 
 const int kPixelOtherBand = -1;  // outside this band: decided by another dispatch
 const int kPixelFails = 0;
@@ -38,7 +35,7 @@ int pixelPasses(int x, int y, uint face, float z) {
     if (x < 0 || y < 0 || x >= int(params.frame_width) || y >= int(params.frame_height)) return kPixelFails;
     if (y < int(pc.band_y0) || y >= int(pc.band_y0 + pc.band_rows)) return kPixelOtherBand;
     if ((params.flags & kTexelFlagNoDepthTest) != 0u) return kPixelPasses;
-    const uint64_t key = packUint2x32(texelFetch(keys, int(uint(y - int(pc.band_y0)) * params.frame_width + uint(x))).xy);
+    const uint64_t key = fetchKey(keys, uint(y - int(pc.band_y0)) * params.frame_width + uint(x));
     if (key == kEmptyKey) return kPixelEmpty;
     if (keyFace(key) == face) return 1;
     const float inv_z = keyInverseDepth(key);
@@ -67,7 +64,7 @@ bool bicubicRgb(vec2 pos, out vec3 rgb) {
         precise vec3 row = vec3(0.0f);
         for (int i = 0; i < 4; ++i) {
             const int xx = clamp(int(fx) - 1 + i, 0, last_x);
-            const uint t = photoTexel(uint(yy) * params.photo_width + uint(xx));
+            const uint t = fetchUint(photo, uint(yy) * params.photo_width + uint(xx));
             if (maskedTexel(t)) return false;
             row += wx[i] * unpackRgb8(t);
         }
@@ -131,7 +128,7 @@ void main() {
         const int py = int(floor(ideal.y));
         const bool finite = !isnan(ideal.x) && !isnan(ideal.y) && abs(ideal.x) < 1e9f && abs(ideal.y) < 1e9f;
         if (finite && affine_valid && insidePhoto(pos, params.photo_width, params.photo_height) &&
-            !maskedTexel(photoTexel(nearestTexel(pos, params.photo_width)))) {
+            !maskedTexel(fetchUint(photo, nearestTexel(pos, params.photo_width)))) {
             const int own_pixel = pixelPasses(px, py, face, cam.z);
             if (own_pixel == kPixelOtherBand) {
                 decided_elsewhere = true;
@@ -159,7 +156,7 @@ void main() {
                         uint row = uint(sy - int(pc.band_y0)) * params.frame_width + uint(sx);
                         for (int dy = 0; dy < kStrictSide; ++dy, row += params.frame_width)
                             for (int dx = 0; dx < kStrictSide; ++dx) {
-                                const uvec2 key = texelFetch(keys, int(row + uint(dx))).xy;
+                                const uvec2 key = texelFetch(keys, int(row + uint(dx))).xy;  // (face, depth bits)
                                 precise float ratio = cam.z * uintBitsToFloat(0xFFFFFFFFu - key.y);
                                 strict = strict && (key.x == face || ratio <= limit);
                             }
@@ -168,7 +165,8 @@ void main() {
                 // The silhouette guard: no background anywhere near.
                 if (strict && (params.flags & kTexelFlagSilhouetteGuard) != 0u) strict = !nearBackground(sx, sy);
                 const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
-                const uint t00 = photoTexel(t.i00), t10 = photoTexel(t.i10), t01 = photoTexel(t.i01), t11 = photoTexel(t.i11);
+                const uint t00 = fetchUint(photo, t.i00), t10 = fetchUint(photo, t.i10);
+                const uint t01 = fetchUint(photo, t.i01), t11 = fetchUint(photo, t.i11);
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
                 code = texelCode(strict, rank);
                 if (blend && strict) {

@@ -173,7 +173,8 @@ std::vector<FaceViewStats> gpuStats(vk::Context& ctx, const TestScene& s, const 
     vk::Buffer ib(ctx, s.mesh.indices.size() * 4, kStorage, vk::MemoryKind::DeviceLocal, "test indices");
     vk::Buffer fb(ctx, faces.size() * sizeof(faces[0]), kStorage, vk::MemoryKind::DeviceLocal, "test faces");
     const size_t row_keys = static_cast<size_t>(f.width);
-    vk::Buffer kb(ctx, row_keys * band_rows * 8, kStorage, vk::MemoryKind::DeviceLocal, "test keys");
+    vk::Buffer kb(ctx, row_keys * band_rows * 8, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
+                  vk::MemoryKind::DeviceLocal, "test keys");
     vk::uploadSpan<shader::GpuCameraVertex>(ctx, vb, vertices);
     vk::uploadSpan<uint32_t>(ctx, ib, s.mesh.indices);
     vk::uploadSpan<shader::GpuFaceRaster>(ctx, fb, faces);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstring>
 #include <span>
+#include <vector>
 
 #include "core/error.h"
 #include "face_stats_shared.h"
@@ -14,6 +15,7 @@
 #include "visibility/face_stats_cpu.h"
 #include "visibility_shared.h"
 #include "vk/barriers.h"
+#include "vk/buffer_view.h"
 #include "vk/descriptor_set.h"
 #include "vk/pipeline.h"
 #include "vk/transfer.h"
@@ -49,6 +51,15 @@ std::span<const uint32_t> gmiSpecialization(bool gmi) {
     return gmi ? std::span<const uint32_t>(kWith) : std::span<const uint32_t>(kWithout);
 }
 
+// The accumulate, sub-pixel and runs passes' layout: storage buffers, and the
+// band's keys, the photo and its gradient read as texel buffers.
+std::vector<vk::BindingKind> faceStatsBindings() {
+    std::vector<vk::BindingKind> kinds(shader::kFaceStatsBindingCount, vk::BindingKind::StorageBuffer);
+    for (uint32_t b : {shader::kFaceStatsBindingKeys, shader::kFaceStatsBindingPhoto, shader::kFaceStatsBindingGradient})
+        kinds[b] = vk::BindingKind::UniformTexelBuffer;
+    return kinds;
+}
+
 }  // namespace
 
 struct GpuFaceStats::Impl {
@@ -70,6 +81,7 @@ struct GpuFaceStats::Impl {
     std::array<vk::Buffer, 7> sums;
     std::array<VkDeviceSize, 7> sum_bytes{};
     vk::Buffer photo, gradient;
+    vk::BufferViewCache photo_view, gradient_view, keys_view;
     vk::Buffer normals;  // vec4 per face, see kSubpixelModeNormals
     // Devices without shared host memory only: the photo on its way up, and
     // all sums (in binding order, packed) on their way down.
@@ -95,14 +107,11 @@ GpuFaceStats::Impl::Impl(vk::Context& context, uint32_t faces, bool gmi)
       with_gmi(gmi),
       host_memory(sharesHostMemory(context)),
       gradient_pipeline(context, "photo_gradient", photo_gradient_spv, 2, sizeof(PhotoGradientPush)),
-      accumulate_pipeline(context, "face_stats_accumulate", face_stats_accumulate_spv,
-                          shader::kFaceStatsBindingCount, sizeof(FaceStatsPush),
-                          gmiSpecialization(gmi)),
-      subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv,
-                        shader::kFaceStatsBindingCount, sizeof(FaceStatsPush),
-                        gmiSpecialization(gmi)),
-      runs_pipeline(context, "face_stats_runs", face_stats_runs_spv, shader::kFaceStatsBindingCount,
-                    sizeof(FaceStatsPush)) {
+      accumulate_pipeline(context, "face_stats_accumulate", face_stats_accumulate_spv, faceStatsBindings(),
+                          sizeof(FaceStatsPush), gmiSpecialization(gmi)),
+      subpixel_pipeline(context, "face_stats_subpixel", face_stats_subpixel_spv, faceStatsBindings(),
+                        sizeof(FaceStatsPush), gmiSpecialization(gmi)),
+      runs_pipeline(context, "face_stats_runs", face_stats_runs_spv, faceStatsBindings(), sizeof(FaceStatsPush)) {
     const VkDeviceSize range = ctx.limits().maxStorageBufferRange;
     const VkDeviceSize bytes = VkDeviceSize{faces} * sizeof(uint64_t);
     if (bytes > range)
@@ -197,19 +206,24 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
     // push-constant size, so a larger buffer is fine).
     if (!s.photo.valid() || s.photo.size() < bytes) {
         const vk::MemoryKind photo_kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
-        s.photo = vk::Buffer(s.ctx, bytes, kStorage, photo_kind, "face stats photo");
+        constexpr VkBufferUsageFlags kRead = kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+        s.photo = vk::Buffer(s.ctx, bytes, kRead, photo_kind, "face stats photo");
         if (!s.host_memory)
             s.photo_staging = vk::Buffer(s.ctx, bytes, 0, vk::MemoryKind::HostVisible, "face stats photo staging");
         // Host-visible where the host may write it (a CPU device: the same
         // memory). Without GMI the shaders never read it: one element.
-        s.gradient = vk::Buffer(s.ctx, s.with_gmi ? bytes : sizeof(float), kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        s.gradient = vk::Buffer(s.ctx, s.with_gmi ? bytes : sizeof(float), kRead | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal,
                                 "face stats gradient");
         s.gradient_set.bindBuffer(shader::kGradientBindingPhoto, s.photo);
         s.gradient_set.bindBuffer(shader::kGradientBindingGradient, s.gradient);
+        const vk::BufferView& photo_texels =
+            s.photo_view.view(s.ctx, s.photo, VK_FORMAT_R32_UINT, s.photo.size(), "face stats photo");
+        const vk::BufferView& gradient_texels =
+            s.gradient_view.view(s.ctx, s.gradient, VK_FORMAT_R32_SFLOAT, s.gradient.size(), "face stats gradient");
         for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set}) {
-            set->bindBuffer(shader::kFaceStatsBindingPhoto, s.photo);
-            set->bindBuffer(shader::kFaceStatsBindingGradient, s.gradient);
+            set->bindTexelBuffer(shader::kFaceStatsBindingPhoto, photo_texels);
+            set->bindTexelBuffer(shader::kFaceStatsBindingGradient, gradient_texels);
         }
     }
     // Packed straight into mapped memory. No GPU work of an earlier photo is
@@ -290,8 +304,11 @@ void GpuFaceStats::accumulateBand(const BandBuffers& buffers, const RasterView& 
         for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set})
             set->bindBuffer(shader::kFaceStatsBindingRuns, s.runs);
     }
+    const vk::BufferView& key_texels =
+        s.keys_view.view(s.ctx, *buffers.keys, VK_FORMAT_R32G32_UINT,
+                         VkDeviceSize(band.height) * VkDeviceSize(f.width) * sizeof(uint64_t), "face stats keys");
     for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set}) {
-        set->bindBuffer(shader::kFaceStatsBindingKeys, *buffers.keys);
+        set->bindTexelBuffer(shader::kFaceStatsBindingKeys, key_texels);
         set->bindBuffer(shader::kFaceStatsBindingCameraVertices, *buffers.camera_vertices);
         set->bindBuffer(shader::kFaceStatsBindingIndices, *buffers.indices);
         set->bindBuffer(shader::kFaceStatsBindingFaceRaster, *buffers.face_raster);
