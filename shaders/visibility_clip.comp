@@ -9,11 +9,12 @@
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "visibility_raster_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kSetupGroupSize) in;
 
-layout(std430, binding = kSetupBindingCamera) readonly buffer CameraVertices { GpuCameraVertex vertices[]; };
-layout(std430, binding = kSetupBindingIndices) readonly buffer Indices { uint indices[]; };
+layout(binding = kSetupBindingCamera) uniform usamplerBuffer vertices;  // texel_fetch_glsl.h
+layout(binding = kSetupBindingIndices) uniform usamplerBuffer indices;
 layout(std430, binding = kSetupBindingFaces) writeonly buffer Faces { GpuFaceRaster faces[]; };
 layout(std430, binding = kSetupBindingKeys) buffer Keys { uint64_t keys[]; };
 layout(std430, binding = kSetupBindingTriangles) writeonly buffer Triangles { GpuRasterTriangle triangles[]; };
@@ -30,9 +31,9 @@ void main() {
     if (uint64_t(i) >= counters.clip_faces) return;
     const uint f = clip_faces[i];
     vec3 poly[kMaxClipVertices];
-    poly[0] = vertices[indices[3u * f]].camera.xyz;
-    poly[1] = vertices[indices[3u * f + 1u]].camera.xyz;
-    poly[2] = vertices[indices[3u * f + 2u]].camera.xyz;
+    poly[0] = fetchCameraPosition(vertices, fetchUint(indices, 3u * f));
+    poly[1] = fetchCameraPosition(vertices, fetchUint(indices, 3u * f + 1u));
+    poly[2] = fetchCameraPosition(vertices, fetchUint(indices, 3u * f + 2u));
     const bool back_facing = isBackFacing(poly[0], poly[1], poly[2]);
     const int n = clipPolygon(poly, 3, pc.near_plane, pc.guard);
 

@@ -132,8 +132,8 @@ VKTEX_CONST(uint, kVertexBindingCamera, 1);     // GpuCameraVertex vertices[] (w
 VKTEX_CONST(uint, kVertexBindingCount, 2);
 
 // Setup and clip passes (the same layout).
-VKTEX_CONST(uint, kSetupBindingCamera, 0);     // GpuCameraVertex vertices[] (read)
-VKTEX_CONST(uint, kSetupBindingIndices, 1);    // uint indices[] (read)
+VKTEX_CONST(uint, kSetupBindingCamera, 0);     // GpuCameraVertex vertices[] (read as R32G32B32A32_UINT texels)
+VKTEX_CONST(uint, kSetupBindingIndices, 1);    // uint indices[] (read as R32_UINT texels)
 VKTEX_CONST(uint, kSetupBindingFaces, 2);      // GpuFaceRaster faces[] (written)
 VKTEX_CONST(uint, kSetupBindingKeys, 3);       // uint64_t keys[] (atomicMin)
 VKTEX_CONST(uint, kSetupBindingTriangles, 4);  // GpuRasterTriangle triangles[] (appended)

@@ -8,11 +8,12 @@
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "visibility_raster_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kSetupGroupSize) in;
 
-layout(std430, binding = kSetupBindingCamera) readonly buffer CameraVertices { GpuCameraVertex vertices[]; };
-layout(std430, binding = kSetupBindingIndices) readonly buffer Indices { uint indices[]; };
+layout(binding = kSetupBindingCamera) uniform usamplerBuffer vertices;  // texel_fetch_glsl.h
+layout(binding = kSetupBindingIndices) uniform usamplerBuffer indices;
 layout(std430, binding = kSetupBindingFaces) writeonly buffer Faces { GpuFaceRaster faces[]; };
 layout(std430, binding = kSetupBindingKeys) buffer Keys { uint64_t keys[]; };
 layout(std430, binding = kSetupBindingTriangles) writeonly buffer Triangles { GpuRasterTriangle triangles[]; };
@@ -28,9 +29,9 @@ void main() {
     const uint f = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * kSetupGroupSize +
                    gl_LocalInvocationID.x;
     if (f >= pc.face_count) return;
-    const GpuCameraVertex a = vertices[indices[3u * f]];
-    const GpuCameraVertex b = vertices[indices[3u * f + 1u]];
-    const GpuCameraVertex c = vertices[indices[3u * f + 2u]];
+    const GpuCameraVertex a = fetchCameraVertex(vertices, fetchUint(indices, 3u * f));
+    const GpuCameraVertex b = fetchCameraVertex(vertices, fetchUint(indices, 3u * f + 1u));
+    const GpuCameraVertex c = fetchCameraVertex(vertices, fetchUint(indices, 3u * f + 2u));
     if ((a.flags & b.flags & c.flags & kVertexInFront) == 0u) {
         clip_faces[uint(atomicAdd(counters.clip_faces, 1ul))] = f;  // one slot per face: cannot overflow
         return;

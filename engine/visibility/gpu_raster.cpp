@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <span>
+#include <vector>
 
 #include "core/error.h"
 #include "spv/visibility_bin_spv.h"
@@ -15,6 +16,7 @@
 #include "visibility/gpu_raster_plan.h"
 #include "visibility_raster_shared.h"
 #include "vk/barriers.h"
+#include "vk/buffer_view.h"
 #include "vk/descriptor_set.h"
 #include "vk/pipeline.h"
 #include "vk/transfer.h"
@@ -30,6 +32,7 @@ using shader::GpuRasterTriangle;
 using shader::GpuTileItem;
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 // Starting work-list sizes (768 KiB and 2 MiB), small next to a key buffer; they
 // grow on overflow and keep their size for later photos.
 constexpr uint32_t kInitialTriangleCapacity = 1u << 14;
@@ -48,6 +51,15 @@ void afterPreviousWork(VkCommandBuffer cmd) {
 template <class T>
 VkDeviceSize bytesFor(uint64_t count) {
     return std::max<VkDeviceSize>(count, 1) * sizeof(T);  // Vulkan buffers are never empty
+}
+
+// The setup and clip passes' layout: storage buffers, the camera vertices
+// and indices read as texel buffers (vk/buffer_view.h says why).
+std::vector<vk::BindingKind> setupBindings() {
+    std::vector<vk::BindingKind> kinds(shader::kSetupBindingCount, vk::BindingKind::StorageBuffer);
+    kinds[shader::kSetupBindingCamera] = vk::BindingKind::UniformTexelBuffer;
+    kinds[shader::kSetupBindingIndices] = vk::BindingKind::UniformTexelBuffer;
+    return kinds;
 }
 
 // Scopes that are no-ops without a timer.
@@ -95,6 +107,8 @@ struct GpuRasterizer::Impl {
     vk::ComputePipeline vertex_pipeline, setup_pipeline, clip_pipeline, bin_pipeline, tile_pipeline;
     vk::DescriptorSet vertex_set, setup_set, clip_set, bin_set, tile_set;
     vk::Buffer positions, indices, camera_vertices, face_raster, clip_list, keys, triangles, items, counters;
+    // The setup and clip passes read the indices and camera vertices as texel buffers.
+    vk::BufferView index_texels, vertex_texels;
     uint32_t triangle_capacity = kInitialTriangleCapacity;
     uint32_t item_capacity = kInitialItemCapacity;
     Counters last;
@@ -108,10 +122,8 @@ GpuRasterizer::Impl::Impl(vk::Context& ctx, const RasterMesh& mesh)
       face_count(mesh.faceCount()),
       vertex_pipeline(ctx, "visibility_vertex", visibility_vertex_spv, shader::kVertexBindingCount,
                       sizeof(shader::VertexPush)),
-      setup_pipeline(ctx, "visibility_setup", visibility_setup_spv, shader::kSetupBindingCount,
-                     sizeof(shader::SetupPush)),
-      clip_pipeline(ctx, "visibility_clip", visibility_clip_spv, shader::kSetupBindingCount,
-                    sizeof(shader::SetupPush)),
+      setup_pipeline(ctx, "visibility_setup", visibility_setup_spv, setupBindings(), sizeof(shader::SetupPush)),
+      clip_pipeline(ctx, "visibility_clip", visibility_clip_spv, setupBindings(), sizeof(shader::SetupPush)),
       bin_pipeline(ctx, "visibility_bin", visibility_bin_spv, shader::kBinBindingCount, sizeof(shader::SetupPush)),
       tile_pipeline(ctx, "visibility_tiles", visibility_tiles_spv, shader::kTileBindingCount,
                     sizeof(shader::TilePush)),
@@ -137,10 +149,13 @@ GpuRasterizer::Impl::Impl(vk::Context& ctx, const RasterMesh& mesh)
 
     positions = vk::Buffer(ctx, bytesFor<glm::vec4>(vertex_count), kStorage, vk::MemoryKind::DeviceLocal,
                            "raster positions");
-    indices = vk::Buffer(ctx, bytesFor<uint32_t>(mesh.indices.size()), kStorage, vk::MemoryKind::DeviceLocal,
-                         "raster indices");
-    camera_vertices = vk::Buffer(ctx, bytesFor<GpuCameraVertex>(vertex_count), kStorage,
+    indices = vk::Buffer(ctx, bytesFor<uint32_t>(mesh.indices.size()), kStorage | kTexels,
+                         vk::MemoryKind::DeviceLocal, "raster indices");
+    camera_vertices = vk::Buffer(ctx, bytesFor<GpuCameraVertex>(vertex_count), kStorage | kTexels,
                                  vk::MemoryKind::DeviceLocal, "raster camera vertices");
+    index_texels = vk::BufferView(ctx, indices, VK_FORMAT_R32_UINT, 0, indices.size(), "raster indices");
+    vertex_texels = vk::BufferView(ctx, camera_vertices, VK_FORMAT_R32G32B32A32_UINT, 0, camera_vertices.size(),
+                                   "raster camera vertices");
     // Read back after every photo: on a CPU device host-visible memory is what
     // the shaders use anyway, and the read needs no staging buffer (a fresh
     // one per photo cost ~20 ms at 175k faces: allocation, page faults, copy).
@@ -156,8 +171,8 @@ GpuRasterizer::Impl::Impl(vk::Context& ctx, const RasterMesh& mesh)
     vertex_set.bindBuffer(shader::kVertexBindingPositions, positions);
     vertex_set.bindBuffer(shader::kVertexBindingCamera, camera_vertices);
     for (vk::DescriptorSet* set : {&setup_set, &clip_set}) {
-        set->bindBuffer(shader::kSetupBindingCamera, camera_vertices);
-        set->bindBuffer(shader::kSetupBindingIndices, indices);
+        set->bindTexelBuffer(shader::kSetupBindingCamera, vertex_texels);
+        set->bindTexelBuffer(shader::kSetupBindingIndices, index_texels);
         set->bindBuffer(shader::kSetupBindingFaces, face_raster);
         set->bindBuffer(shader::kSetupBindingClipList, clip_list);
         set->bindBuffer(shader::kSetupBindingCounters, counters);
