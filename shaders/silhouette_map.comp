@@ -14,18 +14,20 @@
 
 #include "silhouette_map_shared.h"
 #include "visibility_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kSilhouetteGroupSize) in;
 
-layout(std430, binding = kSilhouetteBindingKeys) readonly buffer Keys { uint64_t keys[]; };
-layout(std430, binding = kSilhouetteBindingMask) buffer Mask { uint mask[]; };
+layout(binding = kSilhouetteBindingKeys) uniform usamplerBuffer keys;
+layout(std430, binding = kSilhouetteBindingMask) writeonly buffer Mask { uint mask[]; };
+layout(binding = kSilhouetteBindingMaskTexels) uniform usamplerBuffer mask_texels;
 layout(std430, binding = kSilhouetteBindingMap) writeonly buffer Map { uint map[]; };
 
 layout(push_constant) uniform Push { SilhouetteMapPush pc; };
 
 // Mask word k of band row `row` (0 outside the row).
 uint maskWord(uint row, int k, uint words) {
-    return k < 0 || k >= int(words) ? 0u : mask[row * words + uint(k)];
+    return k < 0 || k >= int(words) ? 0u : fetchUint(mask_texels, row * words + uint(k));
 }
 
 // OR of x << i for i in [0, n), n >= 1.
@@ -62,7 +64,7 @@ void main() {
             const uint x0 = (id % mask_words) * 32u;
             const uint n = min(32u, pc.frame_width - x0);
             uint word = 0u;
-            for (uint j = 0u; j < n; ++j) word |= (keys[row * pc.frame_width + x0 + j] == kEmptyKey ? 1u : 0u) << j;
+            for (uint j = 0u; j < n; ++j) word |= (fetchKey(keys, row * pc.frame_width + x0 + j) == kEmptyKey ? 1u : 0u) << j;
             mask[id] = word;
         }
     } else {

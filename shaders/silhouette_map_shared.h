@@ -33,10 +33,12 @@ VKTEX_CONST(uint, kSilhouetteStrictSide, 4);
 // at most three mask words per row).
 VKTEX_CONST(uint, kSilhouetteMaxReach, 16);
 
-VKTEX_CONST(uint, kSilhouetteBindingKeys, 0);  // uint64_t keys[]: the band, band_rows x frame_width
-VKTEX_CONST(uint, kSilhouetteBindingMask, 1);  // uint mask[]: empty-pixel bits, band_rows x maskWords
-VKTEX_CONST(uint, kSilhouetteBindingMap, 2);   // uint map[]: the map, mapRows x mapWords
-VKTEX_CONST(uint, kSilhouetteBindingCount, 3);
+// Read-only arrays are uniform texel buffers (texel_fetch_glsl.h).
+VKTEX_CONST(uint, kSilhouetteBindingKeys, 0);  // uint64_t keys[]: the band, band_rows x frame_width (texels)
+VKTEX_CONST(uint, kSilhouetteBindingMask, 1);  // uint mask[]: empty-pixel bits, band_rows x maskWords (written)
+VKTEX_CONST(uint, kSilhouetteBindingMap, 2);   // uint map[]: the map, mapRows x mapWords (written)
+VKTEX_CONST(uint, kSilhouetteBindingMaskTexels, 3);  // the mask again, read by the dilate mode (texels)
+VKTEX_CONST(uint, kSilhouetteBindingCount, 4);
 
 VKTEX_CONST(uint, kSilhouetteModeMask, 0);    // per mask word: 32 pixels' keys -> empty bits
 VKTEX_CONST(uint, kSilhouetteModeDilate, 1);  // per map word: OR of the span x span boxes

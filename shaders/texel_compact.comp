@@ -10,13 +10,15 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
 #include "texel_sample_shared.h"
+#include "texel_fetch_glsl.h"
 
 layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
 
-layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[]; };
-layout(std430, binding = kTexelBindingTexels) readonly buffer Texels { uint texels[]; };
-layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
-layout(std430, binding = kTexelBindingTiles) readonly buffer Tiles { uint tiles[]; };
+// Read-only arrays as texel buffers (texel_fetch_glsl.h).
+layout(binding = kTexelBindingOwner) uniform usamplerBuffer owner;
+layout(binding = kTexelBindingTexels) uniform usamplerBuffer texels;
+layout(binding = kTexelBindingRanks) uniform usamplerBuffer ranks;
+layout(binding = kTexelBindingTiles) uniform usamplerBuffer tiles;
 layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingWork) writeonly buffer Work { uint work[]; };
 layout(std430, binding = kTexelBindingWorkCount) buffer WorkCount { uint work_count; };
@@ -26,16 +28,16 @@ layout(push_constant) uniform Push { TexelSamplePush pc; };
 void main() {
     const uint slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
     bool live = slot < pc.tile_count;
-    const uint tile = live ? tiles[pc.tile_offset + slot] : 0u;
+    const uint tile = live ? fetchUint(tiles, pc.tile_offset + slot) : 0u;
     const uint tx = (tile % pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.x;
     const uint ty = (tile / pc.tiles_x) * kTexelTileSide + gl_LocalInvocationID.y;
     live = live && tx < pc.page_width && ty < pc.page_height;
     const uint index = live ? ty * pc.page_width + tx : 0u;
-    const uint own = live ? owner[index] : 0u;
+    const uint own = live ? fetchUint(owner, index) : 0u;
     live = live && own != 0u;
-    const uint rank = live ? ranks[own - 1u] : kNotCandidate;
+    const uint rank = live ? fetchUint(ranks, own - 1u) : kNotCandidate;
     live = live && rank != kNotCandidate;
-    const uint current_code = live ? texels[index] >> 24u : 0u;
+    const uint current_code = live ? fetchUint(texels, index) >> 24u : 0u;
     const bool blend = (params.flags & kTexelFlagBlend) != 0u;
     live = live && (blend || texelCode(true, rank) > current_code);  // else it cannot improve
 

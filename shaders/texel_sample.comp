@@ -11,17 +11,18 @@
 
 layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
 
-layout(std430, binding = kTexelBindingOwner) readonly buffer Owner { uint owner[]; };
+// Read-only arrays as texel buffers (texel_fetch_glsl.h).
+layout(binding = kTexelBindingOwner) uniform usamplerBuffer owner;
 layout(std430, binding = kTexelBindingTexels) buffer Texels { uint texels[]; };
-layout(std430, binding = kTexelBindingFaces) readonly buffer Faces { TexelFaceGpu faces[]; };
-layout(std430, binding = kTexelBindingRanks) readonly buffer Ranks { uint ranks[]; };
-layout(std430, binding = kTexelBindingWork) readonly buffer Work { uint work[]; };
+layout(binding = kTexelBindingFaces) uniform samplerBuffer faces;  // TexelFaceGpu: three RGBA32F texels
+layout(binding = kTexelBindingRanks) uniform usamplerBuffer ranks;
+layout(binding = kTexelBindingWork) uniform usamplerBuffer work;
 layout(binding = kTexelBindingKeys) uniform usamplerBuffer keys;  // texel_fetch_glsl.h
 layout(binding = kTexelBindingPhoto) uniform usamplerBuffer photo;  // packed RGBA8 as R32_UINT texels
 layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
 layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
-layout(std430, binding = kTexelBindingSilhouette) readonly buffer Silhouette { uint silhouette[]; };
+layout(binding = kTexelBindingSilhouette) uniform usamplerBuffer silhouette;
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
 
@@ -83,28 +84,30 @@ bool nearBackground(int sx, int sy) {
     const int ex = sx + lead, ey = sy - int(pc.band_y0) + lead;
     const uint words = silhouetteMapWords(params.frame_width, reach);
     if (ex < 0 || ey < 0 || ex >= int(32u * words) || ey >= int(silhouetteMapRows(pc.band_rows, reach))) return false;
-    return ((silhouette[uint(ey) * words + uint(ex) / 32u] >> (uint(ex) & 31u)) & 1u) != 0u;
+    return ((fetchUint(silhouette, uint(ey) * words + uint(ex) / 32u) >> (uint(ex) & 31u)) & 1u) != 0u;
 }
 
 void main() {
     const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
     const uint entry = group * (kTexelTileSide * kTexelTileSide) + gl_LocalInvocationIndex;
     if (entry >= pc.work_count) return;
-    const uint index = work[entry];
+    const uint index = fetchUint(work, entry);
     const uint tx = index % pc.page_width;
     const uint ty = index / pc.page_width;
     // Step 1 passed (texel_compact.comp); its values are read again here.
-    const uint own = owner[index];
+    const uint own = fetchUint(owner, index);
     if (own == 0u) return;
     const uint face = own - 1u;
-    const uint rank = ranks[face];
+    const uint rank = fetchUint(ranks, face);
     if (rank == kNotCandidate) return;
     const uint current = texels[index];
     const uint current_code = current >> 24u;
     const bool blend = (params.flags & kTexelFlagBlend) != 0u;
     if (!blend && texelCode(true, rank) <= current_code) return;  // cannot improve
 
-    const TexelFaceGpu f = faces[face];
+    const TexelFaceGpu f =
+        TexelFaceGpu(texelFetch(faces, int(3u * face)), texelFetch(faces, int(3u * face + 1u)),
+                     texelFetch(faces, int(3u * face + 2u)));
     precise vec3 world = f.p0.xyz + f.pu.xyz * (float(tx) + 0.5f) + f.pv.xyz * (float(ty) + 0.5f);
     precise vec3 cam = vec3(dot(params.rotation0.xyz, world), dot(params.rotation1.xyz, world),
                             dot(params.rotation2.xyz, world)) + params.translation.xyz;

@@ -19,8 +19,6 @@
 namespace vktex {
 namespace {
 
-constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-
 // Keys of a band: surface keys, `empty_share` of the pixels empty.
 std::vector<uint64_t> randomBand(int width, int rows, double empty_share, uint32_t seed) {
     std::mt19937 rng(seed);
@@ -57,8 +55,9 @@ TEST_F(SilhouetteMapTest, EveryOriginMatchesItsWindow) {
         SCOPED_TRACE(testing::Message() << c.width << "x" << c.rows << " reach " << c.reach);
         const std::vector<uint64_t> keys = randomBand(c.width, c.rows, c.empty_share, uint32_t(c.width * 131 + c.rows));
         const VkDeviceSize bytes = keys.size() * sizeof(uint64_t);
-        vk::Buffer key_buffer(ctx(), bytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::DeviceLocal,
-                              "test keys");
+        // A fresh buffer per case: the map's cached key view must follow it.
+        vk::Buffer key_buffer(ctx(), bytes, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              vk::MemoryKind::DeviceLocal, "test keys");
         vk::upload(ctx(), key_buffer, keys.data(), bytes);
         map.prepare(uint32_t(c.width), uint32_t(c.rows), uint32_t(c.reach));
         ctx().submitAndWait([&](VkCommandBuffer cmd) { map.record(cmd, key_buffer); });

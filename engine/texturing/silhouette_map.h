@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "vk/buffer.h"
+#include "vk/buffer_view.h"
 #include "vk/context.h"
 #include "vk/descriptor_set.h"
 #include "vk/pipeline.h"
@@ -26,12 +27,16 @@ public:
     // shaders may read map(). Uses the sizes of the last prepare().
     void record(VkCommandBuffer cmd, const vk::Buffer& keys);
     const vk::Buffer& map() const { return m_map; }
+    // The map as R32_UINT texels (how texel sampling reads it); remade with map().
+    const vk::BufferView& mapTexels() const { return m_map_texels; }
 
 private:
     vk::Context& m_ctx;
     vk::ComputePipeline m_pipeline;
     vk::DescriptorSet m_set;
     vk::Buffer m_mask, m_map;
+    vk::BufferView m_mask_texels, m_map_texels;
+    vk::BufferViewCache m_keys_view;
     uint32_t m_width = 0, m_rows_count = 0, m_reach = 0;
 };
 

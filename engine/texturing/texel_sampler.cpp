@@ -58,15 +58,30 @@ TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
     return out;
 }
 
-// Both passes' layout: storage buffers, the per-photo parameters a uniform
-// buffer (kTexelBindingParams).
-std::vector<vk::BindingKind> texelBindings() {
-    std::vector<vk::BindingKind> kinds(shader::kTexelBindingCount, vk::BindingKind::StorageBuffer);
-    kinds[shader::kTexelBindingParams] = vk::BindingKind::UniformBuffer;
-    kinds[shader::kTexelBindingKeys] = vk::BindingKind::UniformTexelBuffer;
-    kinds[shader::kTexelBindingPhoto] = vk::BindingKind::UniformTexelBuffer;
+// A pass's layout: the per-photo parameters a uniform buffer, the arrays it
+// only reads texel buffers (vk/buffer_view.h says why), the rest storage
+// buffers. The compact pass reads the texel codes and the tile list, and
+// writes the work list the sample pass reads; the sample pass writes the
+// texels. A binding a pass does not use keeps the kind of its stub.
+std::vector<vk::BindingKind> texelBindings(bool compact) {
+    using enum vk::BindingKind;
+    std::vector<vk::BindingKind> kinds(shader::kTexelBindingCount, StorageBuffer);
+    kinds[shader::kTexelBindingParams] = UniformBuffer;
+    for (uint32_t b : {shader::kTexelBindingOwner, shader::kTexelBindingRanks, shader::kTexelBindingKeys,
+                       shader::kTexelBindingPhoto})
+        kinds[b] = UniformTexelBuffer;
+    if (compact) {
+        kinds[shader::kTexelBindingTexels] = UniformTexelBuffer;
+        kinds[shader::kTexelBindingTiles] = UniformTexelBuffer;
+    } else {
+        kinds[shader::kTexelBindingWork] = UniformTexelBuffer;
+        kinds[shader::kTexelBindingFaces] = UniformTexelBuffer;
+        kinds[shader::kTexelBindingSilhouette] = UniformTexelBuffer;
+    }
     return kinds;
 }
+
+constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
 }  // namespace
 
@@ -79,15 +94,18 @@ struct GpuTexelSampler::Impl {
     vk::ComputePipeline compact_pipeline;
     // The compact pass's output: page texel indices and their count.
     vk::Buffer work, work_count;
+    vk::BufferView work_texels;
     struct Page {
         int width = 0, height = 0;
         vk::Buffer owner, texels, tiles, accum;
+        vk::BufferView owner_texels, texel_codes, tile_texels;  // texel-buffer views of owner, texels, tiles
         vk::DescriptorSet set, compact_set;
         // Per photo index, the tiles to sample.
         std::vector<std::vector<uint32_t>> tiles_of_photo;
     };
     std::vector<Page> pages;
     vk::Buffer faces, ranks, photo, params;
+    vk::BufferView face_map_texels, rank_texels;
     vk::BufferViewCache photo_view;  // the photo's packed RGBA8 as R32_UINT texels
     // The silhouette guard's per-band map (guard on), else a stub binding.
     std::optional<GpuSilhouetteMap> silhouette;
@@ -113,8 +131,8 @@ struct GpuTexelSampler::Impl {
         : ctx(context),
           candidates(std::move(c)),
           options(o),
-          pipeline(context, "texel_sample", texel_sample_spv, texelBindings(), sizeof(TexelSamplePush)),
-          compact_pipeline(context, "texel_compact", texel_compact_spv, texelBindings(),
+          pipeline(context, "texel_sample", texel_sample_spv, texelBindings(false), sizeof(TexelSamplePush)),
+          compact_pipeline(context, "texel_compact", texel_compact_spv, texelBindings(true),
                            sizeof(TexelSamplePush)),
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
@@ -174,18 +192,21 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             for (int k = 0; k < 3; ++k) s.face_points[f][k] = mesh.positions[mesh.faces[f][k]] - raster_mesh.origin;
     }
     const VkDeviceSize map_bytes = maps.size() * sizeof(TexelFaceGpu);
-    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::DeviceLocal,
-                         "texel face maps");
+    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                         vk::MemoryKind::DeviceLocal, "texel face maps");
     vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
-    s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kStorage,
+    s.face_map_texels = vk::BufferView(s.ctx, s.faces, VK_FORMAT_R32G32B32A32_SFLOAT, 0, map_bytes, "texel face maps");
+    s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kTexels,
                          vk::MemoryKind::HostVisible, "texel ranks");
+    s.rank_texels = vk::BufferView(s.ctx, s.ranks, VK_FORMAT_R32_UINT, 0, s.ranks.size(), "texel ranks");
     s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                           vk::MemoryKind::HostVisible, "texel params");
 
     constexpr uint32_t kTileTexels = shader::kTexelTileSide * shader::kTexelTileSide;
     if (options.work_chunk_tiles == 0) throw Error("texel sampler: the work list must hold at least one tile");
-    s.work = vk::Buffer(s.ctx, VkDeviceSize{options.work_chunk_tiles} * kTileTexels * sizeof(uint32_t), kStorage,
-                        vk::MemoryKind::DeviceLocal, "texel work list");
+    s.work = vk::Buffer(s.ctx, VkDeviceSize{options.work_chunk_tiles} * kTileTexels * sizeof(uint32_t),
+                        kStorage | kTexels, vk::MemoryKind::DeviceLocal, "texel work list");
+    s.work_texels = vk::BufferView(s.ctx, s.work, VK_FORMAT_R32_UINT, 0, s.work.size(), "texel work list");
     s.work_count = vk::Buffer(s.ctx, sizeof(uint32_t), kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                               vk::MemoryKind::HostVisible, "texel work count");
 
@@ -212,8 +233,9 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         // copies of tens of megabytes each way, and half the peak memory.
         const vk::MemoryKind kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
         const VkBufferUsageFlags usage =
-            kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+            kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         page.owner = vk::Buffer(s.ctx, bytes, usage, kind, "atlas owner map");
+        page.owner_texels = vk::BufferView(s.ctx, page.owner, VK_FORMAT_R32_UINT, 0, bytes, "atlas owner map");
         if (s.host_memory) {
             std::memcpy(page.owner.mapped(), map.owner.data(), bytes);
             page.owner.flush();
@@ -252,6 +274,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         // largest arrays of a job never exist three times at once.
         std::vector<uint32_t>().swap(map.owner);
         page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
+        page.texel_codes = vk::BufferView(s.ctx, page.texels, VK_FORMAT_R32_UINT, 0, bytes, "atlas texels");
         const VkDeviceSize accum_bytes = options.blend ? largest : 16;
         page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
         if (s.host_memory) {
@@ -264,28 +287,35 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             vk::fill(s.ctx, page.accum, 0);
         }
         for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
-        page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage, vk::MemoryKind::HostVisible,
+        page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage | kTexels, vk::MemoryKind::HostVisible,
                                 "atlas tile list");
-        // Both passes share the binding layout. The band's keys and the photo
-        // reach the sampler's set later (sampleBand, beginPhoto); the compact
-        // pass never reads them and keeps the stub.
+        page.tile_texels =
+            vk::BufferView(s.ctx, page.tiles, VK_FORMAT_R32_UINT, 0, page.tiles.size(), "atlas tile list");
+        // The band's keys, the photo and the silhouette map reach the sample
+        // pass's set later (sampleBand, beginPhoto); the compact pass never
+        // reads them and keeps stubs (texelBindings has each pass's kinds).
         page.set = vk::DescriptorSet(s.ctx, s.pipeline);
         page.compact_set = vk::DescriptorSet(s.ctx, s.compact_pipeline);
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.keys_stub_view);
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.keys_stub_view);
         for (vk::DescriptorSet* set : {&page.set, &page.compact_set}) {
-            set->bindBuffer(shader::kTexelBindingOwner, page.owner);
-            set->bindBuffer(shader::kTexelBindingTexels, page.texels);
-            set->bindBuffer(shader::kTexelBindingFaces, s.faces);
-            set->bindBuffer(shader::kTexelBindingRanks, s.ranks);
-            set->bindBuffer(shader::kTexelBindingTiles, page.tiles);
+            set->bindTexelBuffer(shader::kTexelBindingOwner, page.owner_texels);
+            set->bindTexelBuffer(shader::kTexelBindingRanks, s.rank_texels);
             set->bindUniformBuffer(shader::kTexelBindingParams, s.params);
             set->bindBuffer(shader::kTexelBindingAffine, s.affine);
             set->bindBuffer(shader::kTexelBindingAccum, page.accum);
-            set->bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
-            set->bindBuffer(shader::kTexelBindingWork, s.work);
             set->bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
         }
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.keys_stub_view);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.keys_stub_view);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingTexels, page.texel_codes);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
+        page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
+        page.compact_set.bindBuffer(shader::kTexelBindingFaces, s.faces);
+        page.compact_set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
+        page.set.bindBuffer(shader::kTexelBindingTexels, page.texels);
+        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
+        page.set.bindTexelBuffer(shader::kTexelBindingWork, s.work_texels);
+        page.set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
+        page.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.keys_stub_view);
         s.pages.push_back(std::move(page));
     }
 }
@@ -423,7 +453,7 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         if (build_map) {
             s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
                                   static_cast<uint32_t>(s.options.silhouette_px));
-            for (Impl::Page& p : s.pages) p.set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette->map());
+            for (Impl::Page& p : s.pages) p.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
             map_built = true;
         }
         std::memcpy(page.tiles.mapped(), tiles.data(), tiles.size() * sizeof(uint32_t));
@@ -495,6 +525,7 @@ std::vector<uint32_t> GpuTexelSampler::takeOwner(size_t page) {
         const auto* src = reinterpret_cast<const uint32_t*>(p.owner.mapped());
         out.assign(src, src + texels);
     }
+    p.owner_texels = vk::BufferView();
     p.owner = vk::Buffer();  // no dispatch is pending: every one ended with a fence wait
     return out;
 }
