@@ -146,8 +146,8 @@ VKTEX_CONST(uint, kBinBindingItems, 1);      // GpuTileItem items[] (appended)
 VKTEX_CONST(uint, kBinBindingCounters, 2);   // GpuRasterCounters (atomicAdd)
 VKTEX_CONST(uint, kBinBindingCount, 3);
 
-VKTEX_CONST(uint, kTileBindingTriangles, 0);  // GpuRasterTriangle triangles[] (read)
-VKTEX_CONST(uint, kTileBindingItems, 1);      // GpuTileItem items[] (read)
+VKTEX_CONST(uint, kTileBindingTriangles, 0);  // GpuRasterTriangle triangles[] (read as R32G32B32A32_UINT texels)
+VKTEX_CONST(uint, kTileBindingItems, 1);      // GpuTileItem items[] (read as R32G32_UINT texels)
 VKTEX_CONST(uint, kTileBindingKeys, 2);       // uint64_t keys[] (atomicMin)
 VKTEX_CONST(uint, kTileBindingCount, 3);
 

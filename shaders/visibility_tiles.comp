@@ -12,8 +12,8 @@
 
 layout(local_size_x = kTileSize, local_size_y = kTileItemsPerGroup) in;
 
-layout(std430, binding = kTileBindingTriangles) readonly buffer Triangles { GpuRasterTriangle triangles[]; };
-layout(std430, binding = kTileBindingItems) readonly buffer Items { GpuTileItem items[]; };
+layout(binding = kTileBindingTriangles) uniform usamplerBuffer triangles;  // three RGBA32UI texels each
+layout(binding = kTileBindingItems) uniform usamplerBuffer items;          // one RG32UI texel each
 layout(std430, binding = kTileBindingKeys) buffer Keys { uint64_t keys[]; };
 
 layout(push_constant) uniform Push { TilePush pc; };
@@ -23,13 +23,16 @@ void main() {
     const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
     const uint item_index = group * kTileItemsPerGroup + gl_LocalInvocationID.y;
     if (item_index >= pc.item_count) return;
-    const GpuTileItem item = items[item_index];
+    const uvec2 item_texel = texelFetch(items, int(item_index)).xy;
+    const GpuTileItem item = GpuTileItem(item_texel.x, item_texel.y);
     const int y = int((item.tile >> kTileCoordBits) << kTileSizeBits) + int(gl_LocalInvocationID.x);
     if (y >= int(pc.band_height)) return;
     const int x0 = int((item.tile & kTileCoordMask) << kTileSizeBits);
     const int columns = min(kTileSize, int(pc.width) - x0);
 
-    const GpuRasterTriangle t = triangles[item.triangle];
+    const GpuRasterTriangle t = GpuRasterTriangle(ivec4(texelFetch(triangles, int(3u * item.triangle))),
+                                                  ivec4(texelFetch(triangles, int(3u * item.triangle + 1u))),
+                                                  uintBitsToFloat(texelFetch(triangles, int(3u * item.triangle + 2u))));
     const ivec2 v0 = t.v01.xy, v1 = t.v01.zw, v2 = t.v2_face.xy;
     const uint face = uint(t.v2_face.z);
     const i64vec3 bias = i64vec3(edgeBias(v1, v2), edgeBias(v2, v0), edgeBias(v0, v1));

@@ -109,6 +109,8 @@ struct GpuRasterizer::Impl {
     vk::Buffer positions, indices, camera_vertices, face_raster, clip_list, keys, triangles, items, counters;
     // The setup and clip passes read the indices and camera vertices as texel buffers.
     vk::BufferView index_texels, vertex_texels;
+    // The tile pass reads the large triangles and its work items as texel buffers.
+    vk::BufferView triangle_texels, item_texels;
     uint32_t triangle_capacity = kInitialTriangleCapacity;
     uint32_t item_capacity = kInitialItemCapacity;
     Counters last;
@@ -125,7 +127,9 @@ GpuRasterizer::Impl::Impl(vk::Context& ctx, const RasterMesh& mesh)
       setup_pipeline(ctx, "visibility_setup", visibility_setup_spv, setupBindings(), sizeof(shader::SetupPush)),
       clip_pipeline(ctx, "visibility_clip", visibility_clip_spv, setupBindings(), sizeof(shader::SetupPush)),
       bin_pipeline(ctx, "visibility_bin", visibility_bin_spv, shader::kBinBindingCount, sizeof(shader::SetupPush)),
-      tile_pipeline(ctx, "visibility_tiles", visibility_tiles_spv, shader::kTileBindingCount,
+      tile_pipeline(ctx, "visibility_tiles", visibility_tiles_spv,
+                    {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
+                     vk::BindingKind::StorageBuffer},
                     sizeof(shader::TilePush)),
       vertex_set(ctx, vertex_pipeline),
       setup_set(ctx, setup_pipeline),
@@ -199,28 +203,36 @@ void GpuRasterizer::Impl::ensureKeyCapacity(VkDeviceSize bytes) {
 
 // (Re)allocates the lists when they are smaller than asked, and binds them.
 void GpuRasterizer::Impl::ensureWorkLists(uint64_t need_triangles, uint64_t need_items) {
-    const uint64_t max_triangles = storageRange() / sizeof(GpuRasterTriangle);
-    const uint64_t max_items = std::min<uint64_t>(storageRange() / sizeof(GpuTileItem),
-                                                  std::numeric_limits<uint32_t>::max());
+    // Each list is a storage buffer and a texel buffer (3 RGBA32UI texels per
+    // triangle, one RG32UI texel per item).
+    const uint64_t texel_limit = context.limits().maxTexelBufferElements;
+    const uint64_t max_triangles = std::min<uint64_t>(storageRange() / sizeof(GpuRasterTriangle), texel_limit / 3);
+    const uint64_t max_items = std::min<uint64_t>({storageRange() / sizeof(GpuTileItem), texel_limit,
+                                                   std::numeric_limits<uint32_t>::max()});
     if (need_triangles > max_triangles || need_items > max_items)
         throw Error(cat("GPU rasterizer: one band needs ", need_triangles, " large triangles and ", need_items,
                         " tile work items, more than one storage buffer holds (", max_triangles, " and ", max_items,
                         "); lower the band size"));
     if (!triangles.valid() || need_triangles > triangle_capacity) {
         triangle_capacity = static_cast<uint32_t>(need_triangles);
-        triangles = vk::Buffer(context, bytesFor<GpuRasterTriangle>(triangle_capacity), kStorage,
+        triangle_texels = vk::BufferView();
+        triangles = vk::Buffer(context, bytesFor<GpuRasterTriangle>(triangle_capacity), kStorage | kTexels,
                                vk::MemoryKind::DeviceLocal, "raster large triangles");
+        triangle_texels = vk::BufferView(context, triangles, VK_FORMAT_R32G32B32A32_UINT, 0, triangles.size(),
+                                         "raster large triangles");
         setup_set.bindBuffer(shader::kSetupBindingTriangles, triangles);
         clip_set.bindBuffer(shader::kSetupBindingTriangles, triangles);
         bin_set.bindBuffer(shader::kBinBindingTriangles, triangles);
-        tile_set.bindBuffer(shader::kTileBindingTriangles, triangles);
+        tile_set.bindTexelBuffer(shader::kTileBindingTriangles, triangle_texels);
     }
     if (!items.valid() || need_items > item_capacity) {
         item_capacity = static_cast<uint32_t>(need_items);
-        items = vk::Buffer(context, bytesFor<GpuTileItem>(item_capacity), kStorage, vk::MemoryKind::DeviceLocal,
-                           "raster tile items");
+        item_texels = vk::BufferView();
+        items = vk::Buffer(context, bytesFor<GpuTileItem>(item_capacity), kStorage | kTexels,
+                           vk::MemoryKind::DeviceLocal, "raster tile items");
+        item_texels = vk::BufferView(context, items, VK_FORMAT_R32G32_UINT, 0, items.size(), "raster tile items");
         bin_set.bindBuffer(shader::kBinBindingItems, items);
-        tile_set.bindBuffer(shader::kTileBindingItems, items);
+        tile_set.bindTexelBuffer(shader::kTileBindingItems, item_texels);
     }
 }
 
