@@ -35,7 +35,8 @@ BufferView::BufferView(Context& context, const Buffer& buffer, VkFormat format, 
                        VkDeviceSize range, const char* name)
     : m_context(&context) {
     const uint32_t texel = texelBytes(format);
-    if (texel == 0) throw Error(cat("texel buffer '", name, "': format ", static_cast<int>(format), " is not one the engine reads"));
+    if (texel == 0)
+        throw Error(cat("texel buffer '", name, "': format ", static_cast<int>(format), " is not one the engine reads"));
     if (!readsAsTexelBuffer(context, format))
         throw Error(cat("texel buffer '", name, "': this device cannot read format ", static_cast<int>(format),
                         " as a uniform texel buffer"));

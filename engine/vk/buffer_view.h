@@ -1,11 +1,13 @@
 // A VkBufferView: a buffer range read as a uniform texel buffer (GLSL
-// `usamplerBuffer`, texelFetch). Move-only; it must not outlive its Buffer,
-// and the Buffer must have been made with UNIFORM_TEXEL_BUFFER usage.
+// `usamplerBuffer`, texelFetch). Move-only. It must not be used (bound or
+// dispatched with) once its Buffer is destroyed, and the Buffer must have been
+// made with UNIFORM_TEXEL_BUFFER usage.
 //
 // Why: on lavapipe a storage-buffer load at per-lane addresses is a loop over
 // the SIMD lanes with a branch and a bounds test per component (Mesa gallivm,
-// emit_load_mem); a texel fetch is one gather. Hot read-only arrays (the
-// visibility keys, the photo) are read through a view where the device allows.
+// emit_load_mem); a texel fetch is one gather. The hot read-only arrays
+// (visibility keys, photos, per-face tables, work lists) are read through
+// views; docs/bench-texture.md has the figures.
 #pragma once
 
 #include <cstdint>
