@@ -106,14 +106,14 @@ struct GpuTexelSampler::Impl {
     std::vector<Page> pages;
     vk::Buffer faces, ranks, photo, params;
     vk::BufferView face_map_texels, rank_texels;
-    vk::BufferViewCache photo_view;  // the photo's packed RGBA8 as R32_UINT texels
+    vk::BufferView photo_texels;  // the photo's packed RGBA8 as R32_UINT texels, remade with `photo`
     // The silhouette guard's per-band map (guard on), else a stub binding.
     std::optional<GpuSilhouetteMap> silhouette;
     vk::Buffer silhouette_stub;
-    // The band's keys as a texel buffer (sampleBand), and a one-texel stub
-    // for the compact pass, which never reads them.
+    // The band's keys as a texel buffer (sampleBand: the rasterizer's buffer),
+    // and a one-texel stub for the texel-buffer bindings a pass never reads.
     vk::BufferViewCache keys_view;
-    vk::BufferView keys_stub_view;
+    vk::BufferView stub_texels;
     // Affine mode: per face its page corners and local 3D corners (to map
     // each photo's corner projections), and the per-photo maps.
     std::vector<FaceTexels> face_texels;
@@ -213,7 +213,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     if (options.silhouette_px >= 0) s.silhouette.emplace(s.ctx);
     s.silhouette_stub = vk::Buffer(s.ctx, 16, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
                                    vk::MemoryKind::DeviceLocal, "silhouette map stub");
-    s.keys_stub_view = vk::BufferView(s.ctx, s.silhouette_stub, VK_FORMAT_R32G32_UINT, 0, 8, "texel keys stub");
+    s.stub_texels = vk::BufferView(s.ctx, s.silhouette_stub, VK_FORMAT_R32_UINT, 0, 4, "texel stub");
 
     const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
     std::vector<uint32_t> photos_here;
@@ -304,8 +304,8 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             set->bindBuffer(shader::kTexelBindingAccum, page.accum);
             set->bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
         }
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.keys_stub_view);
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.keys_stub_view);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.stub_texels);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.stub_texels);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingTexels, page.texel_codes);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
         page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
@@ -315,7 +315,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
         page.set.bindTexelBuffer(shader::kTexelBindingWork, s.work_texels);
         page.set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
-        page.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.keys_stub_view);
+        page.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.stub_texels);
         s.pages.push_back(std::move(page));
     }
 }
@@ -381,10 +381,10 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     checkPhotoMatchesCamera(image, camera);
     const VkDeviceSize bytes = packedPhotoBytes(image, s.ctx.limits().maxStorageBufferRange, "texel sampling");
     if (!s.photo.valid() || s.photo.size() < bytes) {
-        s.photo = vk::Buffer(s.ctx, bytes, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, vk::MemoryKind::HostVisible,
-                             "texel photo");
-        const vk::BufferView& texels = s.photo_view.view(s.ctx, s.photo, VK_FORMAT_R32_UINT, bytes, "texel photo");
-        for (Impl::Page& page : s.pages) page.set.bindTexelBuffer(shader::kTexelBindingPhoto, texels);
+        s.photo_texels = vk::BufferView();
+        s.photo = vk::Buffer(s.ctx, bytes, kTexels, vk::MemoryKind::HostVisible, "texel photo");
+        s.photo_texels = vk::BufferView(s.ctx, s.photo, VK_FORMAT_R32_UINT, 0, bytes, "texel photo");
+        for (Impl::Page& page : s.pages) page.set.bindTexelBuffer(shader::kTexelBindingPhoto, s.photo_texels);
     }
     // No earlier dispatch is pending: every call here ends with submitAndWait.
     packPhotoRgba8(image, std::span<uint32_t>(reinterpret_cast<uint32_t*>(s.photo.mapped()),

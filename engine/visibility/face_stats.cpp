@@ -81,7 +81,8 @@ struct GpuFaceStats::Impl {
     std::array<vk::Buffer, 7> sums;
     std::array<VkDeviceSize, 7> sum_bytes{};
     vk::Buffer photo, gradient;
-    vk::BufferViewCache photo_view, gradient_view, keys_view;
+    vk::BufferView photo_texels, gradient_texels;  // remade with `photo` and `gradient`
+    vk::BufferViewCache keys_view;                 // of the band's keys (the caller's buffer)
     vk::Buffer normals;  // vec4 per face, see kSubpixelModeNormals
     // Devices without shared host memory only: the photo on its way up, and
     // all sums (in binding order, packed) on their way down.
@@ -207,6 +208,8 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
     if (!s.photo.valid() || s.photo.size() < bytes) {
         const vk::MemoryKind photo_kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
         constexpr VkBufferUsageFlags kRead = kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+        s.photo_texels = vk::BufferView();
+        s.gradient_texels = vk::BufferView();
         s.photo = vk::Buffer(s.ctx, bytes, kRead, photo_kind, "face stats photo");
         if (!s.host_memory)
             s.photo_staging = vk::Buffer(s.ctx, bytes, 0, vk::MemoryKind::HostVisible, "face stats photo staging");
@@ -217,13 +220,12 @@ void GpuFaceStats::beginPhoto(const Photo& photo, const Camera& camera, vk::GpuT
                                 "face stats gradient");
         s.gradient_set.bindBuffer(shader::kGradientBindingPhoto, s.photo);
         s.gradient_set.bindBuffer(shader::kGradientBindingGradient, s.gradient);
-        const vk::BufferView& photo_texels =
-            s.photo_view.view(s.ctx, s.photo, VK_FORMAT_R32_UINT, s.photo.size(), "face stats photo");
-        const vk::BufferView& gradient_texels =
-            s.gradient_view.view(s.ctx, s.gradient, VK_FORMAT_R32_SFLOAT, s.gradient.size(), "face stats gradient");
+        s.photo_texels = vk::BufferView(s.ctx, s.photo, VK_FORMAT_R32_UINT, 0, s.photo.size(), "face stats photo");
+        s.gradient_texels =
+            vk::BufferView(s.ctx, s.gradient, VK_FORMAT_R32_SFLOAT, 0, s.gradient.size(), "face stats gradient");
         for (vk::DescriptorSet* set : {&s.accumulate_set, &s.subpixel_set, &s.runs_set}) {
-            set->bindTexelBuffer(shader::kFaceStatsBindingPhoto, photo_texels);
-            set->bindTexelBuffer(shader::kFaceStatsBindingGradient, gradient_texels);
+            set->bindTexelBuffer(shader::kFaceStatsBindingPhoto, s.photo_texels);
+            set->bindTexelBuffer(shader::kFaceStatsBindingGradient, s.gradient_texels);
         }
     }
     // Packed straight into mapped memory. No GPU work of an earlier photo is

@@ -16,12 +16,9 @@ bool readsAsTexelBuffer(const Context& context, VkFormat format) {
     return (properties.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
 }
 
-}  // namespace
-
-uint32_t BufferView::texelBytes(VkFormat format) {
+// Bytes per texel of the formats the engine reads; 0 for any other.
+uint32_t texelBytes(VkFormat format) {
     switch (format) {
-        case VK_FORMAT_R8G8B8A8_UINT:
-        case VK_FORMAT_R8G8B8A8_UNORM:
         case VK_FORMAT_R32_UINT:
         case VK_FORMAT_R32_SFLOAT: return 4;
         case VK_FORMAT_R32G32_UINT: return 8;
@@ -30,6 +27,8 @@ uint32_t BufferView::texelBytes(VkFormat format) {
         default: return 0;
     }
 }
+
+}  // namespace
 
 BufferView::BufferView(Context& context, const Buffer& buffer, VkFormat format, VkDeviceSize offset,
                        VkDeviceSize range, const char* name)

@@ -38,10 +38,6 @@ public:
     VkBufferView handle() const { return m_view; }
     bool valid() const { return m_view != VK_NULL_HANDLE; }
 
-    // Bytes per texel of the formats the engine uses (R8G8B8A8_UINT,
-    // R32_UINT, R32_SFLOAT, R32G32_UINT, R32G32B32A32_*); 0 for any other.
-    static uint32_t texelBytes(VkFormat format);
-
 private:
     Context* m_context = nullptr;
     VkBufferView m_view = VK_NULL_HANDLE;
