@@ -16,25 +16,15 @@ endif()
 # Every dependency is a Debian 12 package (third_party_notes/debian-packages.txt).
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenImageIO REQUIRED)
 find_package(JPEG REQUIRED)  # libjpeg-turbo: JPEG decoding and encoding (engine/image/jpeg_*.h)
 find_package(PNG REQUIRED)   # libpng: PNG decoding (engine/image/png_decode.h)
 find_package(ZLIB REQUIRED)  # zlib: PNG encoding (engine/image/png_encode.h)
-# Debian 12's OpenImageIO package names /usr/include/opencv4 among its include
-# directories although OpenCV is only an optional dependency; drop directories that
-# do not exist so CMake does not refuse the imported target.
-foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
-  if(dirs)
-    set(existing)
-    foreach(d ${dirs})
-      if(EXISTS "${d}")
-        list(APPEND existing "${d}")
-      endif()
-    endforeach()
-    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${existing}")
-  endif()
-endforeach()
+# OpenImageIO through its pkg-config file, not its CMake package: Debian 12's CMake package
+# names the command-line tools (/usr/bin/iconvert, from openimageio-tools, which pulls in Qt)
+# and /usr/include/opencv4 (OpenCV is optional), and CMake refuses it when they are missing.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
+add_library(OpenImageIO::OpenImageIO ALIAS PkgConfig::OIIO)
 find_package(TinyGLTF REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
