@@ -6,6 +6,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
+#extension GL_KHR_shader_subgroup_ballot : require
 
 #include "visibility_raster_shared.h"
 #include "texel_fetch_glsl.h"
@@ -41,8 +42,10 @@ void main() {
     const uint flags = kFaceInFront | (back_facing ? kFaceBackFacing : 0u);
     faces[f] = GpuFaceRaster(doubledAreaToPixels(edgeFunction(a.fixed_xy, b.fixed_xy, c.fixed_xy)), flags, 0u, 0u);
     if (pc.cull_back_faces != 0u && back_facing) return;
-    const uint small_triangles =
-        rasterizeOrAppend(a.fixed_xy, b.fixed_xy, c.fixed_xy, vec3(a.camera.w, b.camera.w, c.camera.w), f, pc.width,
-                          pc.band_height, pc.triangle_capacity);
-    if (small_triangles != 0u) atomicAdd(counters.small_triangles, uint64_t(small_triangles));
+    const bool small = rasterizeOrAppend(a.fixed_xy, b.fixed_xy, c.fixed_xy, vec3(a.camera.w, b.camera.w, c.camera.w),
+                                         f, pc.width, pc.band_height, pc.triangle_capacity) != 0u;
+    // One counter update per subgroup, not per face: every invocation of the
+    // dispatch adding to one address was ~8 % of the setup pass on lavapipe.
+    const uint small_count = subgroupBallotBitCount(subgroupBallot(small));
+    if (subgroupElect() && small_count != 0u) atomicAdd(counters.small_triangles, uint64_t(small_count));
 }
