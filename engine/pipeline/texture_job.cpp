@@ -177,6 +177,21 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     if (photo_list.empty()) throw Error("no photo to texture from (all missing or excluded)");
     load_clock.done();
 
+    // ---- Face adjacency (photo consistency's ring, the MRF, charts): it
+    // needs only the mesh, so it is built on a worker beside the visibility
+    // pass (whose device threads leave a core idle part of the time). Its
+    // stage entry is its own wall time, marked as overlapping.
+    struct TimedAdjacency {
+        FaceAdjacency adjacency;
+        double wall_ms = 0;
+    };
+    std::future<TimedAdjacency> adjacency_job = std::async(std::launch::async, [&mesh] {
+        const auto t0 = Clock::now();
+        TimedAdjacency out{buildFaceAdjacency(mesh), 0.0};
+        out.wall_ms = msSince(t0);
+        return out;
+    });
+
     // ---- Pass 1: visibility and per-(face, photo) statistics.
     StageClock vis_clock(report, "visibility");
     VisibilityMethodOptions vis_options;
@@ -199,10 +214,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     vis_clock.done();
 
-    // ---- Face adjacency (photo consistency's ring, the MRF, charts).
-    StageClock adjacency_clock(report, "adjacency");
-    const FaceAdjacency adjacency = buildFaceAdjacency(mesh);
-    adjacency_clock.done();
+    TimedAdjacency built = adjacency_job.get();
+    const FaceAdjacency adjacency = std::move(built.adjacency);
+    report.stages.push_back(StageTiming{"adjacency", built.wall_ms, 0.0, true});
+    log::debug(cat("stage adjacency: ", built.wall_ms, " ms on a worker, beside the visibility pass"));
 
     // ---- Photo consistency: foreign occluders out before selection.
     const bool measures_colour = options.visibility == VisibilityMethod::ZBuffer;

@@ -108,8 +108,9 @@ struct StageTiming {
     std::string name;
     double wall_ms = 0;
     double gpu_ms = 0;  // sum of GPU timestamp scopes of the stage (0 where it does no GPU work)
-    // Ran on a worker beside the stages after it (its wall time overlaps
-    // theirs and is not part of the job's sequential sum).
+    // Ran on a worker beside other stages (exposure beside the ones after
+    // it, adjacency beside visibility): its wall time overlaps theirs and is
+    // not part of the job's sequential sum.
     bool overlapped = false;
 };
 
