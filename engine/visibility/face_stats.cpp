@@ -356,8 +356,20 @@ std::vector<FaceViewStats> GpuFaceStats::finishPhoto(uint32_t photo_index, const
     if (faces.size() != s.face_count)
         throw Error(cat("photo statistics: expected the FaceRaster of each of the ", s.face_count, " faces, got ",
                         faces.size()));
+    finishPhotoSums(s.host_sums);
+    return compactFaceStats(s.host_sums, faces, photo_index);
+}
+
+void GpuFaceStats::finishPhotoSums(FaceStatsSums& sums) {
+    Impl& s = *m_impl;
+    if (!s.photo_open) throw Error("photo statistics: finishPhotoSums called without beginPhoto");
     s.photo_open = false;
-    if (!s.have_band || s.face_count == 0) return {};
+    if (sums.visible.size() != s.face_count) sums = FaceStatsSums(s.face_count);
+    if (!s.have_band || s.face_count == 0) {  // nothing accumulated: no face seen
+        for (auto* v : {&sums.gmi, &sums.cos, &sums.r, &sums.g, &sums.b}) std::fill(v->begin(), v->end(), 0);
+        for (auto* v : {&sums.visible, &sums.subpixel}) std::fill(v->begin(), v->end(), 0u);
+        return;
+    }
     s.have_band = false;
     FaceStatsPush push = s.last_push;
     push.mode = shader::kSubpixelModeSample;
@@ -378,7 +390,6 @@ std::vector<FaceViewStats> GpuFaceStats::finishPhoto(uint32_t photo_index, const
         }
         vk::deviceToHostBarrier(cmd);
     });
-    FaceStatsSums& sums = s.host_sums;
     const std::array<void*, 7> out{sums.gmi.data(), sums.cos.data(), sums.r.data(),       sums.g.data(),
                                    sums.b.data(),   sums.visible.data(), sums.subpixel.data()};
     VkDeviceSize offset = 0;
@@ -394,7 +405,6 @@ std::vector<FaceViewStats> GpuFaceStats::finishPhoto(uint32_t photo_index, const
         }
         offset += s.sum_bytes[i];
     }
-    return compactFaceStats(sums, faces, photo_index);
 }
 
 }  // namespace vktex

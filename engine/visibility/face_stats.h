@@ -81,6 +81,8 @@ inline constexpr double kSubpixelDepthTolerance = 2.0;
 void checkStatsOrder(const std::vector<FaceViewStats>& stats, size_t photo_count, const char* who);
 inline constexpr float kSubpixelMaxArea = 2.0f;
 
+struct FaceStatsSums;  // visibility/face_stats_cpu.h
+
 class GpuFaceStats {
 public:
     // `with_gmi` false: no gradient image and no gradient integral
@@ -123,6 +125,10 @@ public:
     // seen (visible_pixels > 0 or subpixel), in face order. `faces` = the
     // rasterizer's FaceRaster of this view (projected_area, back_facing).
     std::vector<FaceViewStats> finishPhoto(uint32_t photo_index, const std::vector<FaceRaster>& faces);
+    // finishPhoto's first half: the sub-pixel samples and the download of the
+    // raw sums into `into` (resized to the face count; its buffers are reused),
+    // so a caller can run compactFaceStats elsewhere while the device goes on.
+    void finishPhotoSums(FaceStatsSums& into);
 
 private:
     struct Impl;

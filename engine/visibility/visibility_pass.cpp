@@ -1,6 +1,9 @@
 #include "visibility/visibility_pass.h"
 
 #include <algorithm>
+#include <array>
+#include <future>
+#include <optional>
 #include <chrono>
 #include <memory>
 #include <set>
@@ -121,6 +124,32 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
     VisibilityRun run;
     // Each photo's statistics (in face order), merged by face at the end.
     std::vector<std::vector<FaceViewStats>> per_photo(photos.size());
+    // GPU backend: photo n's sums are compacted on a worker while the device
+    // works on photo n + 1 (two sum buffers in turn); the photo is handed on
+    // (on_photo, per_photo) once that is done, so in photo order as before.
+    struct Pending {
+        PhotoVisibility result;
+        size_t n = 0;
+        std::future<std::vector<FaceViewStats>> stats;
+    };
+    std::array<FaceStatsSums, 2> sums;  // before `pending`: a running compaction reads them until it is joined
+    std::optional<Pending> pending;
+    auto handOn = [&](PhotoVisibility& result, size_t n) {
+        run.decode_ms += result.decode_ms;
+        run.raster_ms += result.raster_ms;
+        run.stats_ms += result.stats_ms;
+        ++run.photos_processed;
+        if (on_photo) on_photo(result);
+        per_photo[n] = std::move(result.stats);
+    };
+    auto finishPending = [&] {
+        if (!pending) return;
+        const auto t0 = Clock::now();
+        pending->result.stats = pending->stats.get();
+        pending->result.stats_ms += msSince(t0);  // the part not hidden behind the device
+        handOn(pending->result, pending->n);
+        pending.reset();
+    };
     for (size_t n = 0; n < photos.size(); ++n) {
         const ScenePhoto& scene_photo = scene.photos[photos[n]];
         const ColmapImage& image = scene.model.images[scene_photo.image_index];
@@ -161,9 +190,18 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
             }
             result.raster_ms = raster_ms;
             result.faces = rasterizer->downloadFaceRaster();
-            result.stats = face_stats->finishPhoto(photo_index, result.faces);
+            FaceStatsSums& photo_sums = sums[n % 2];  // the other one may still be compacted
+            face_stats->finishPhotoSums(photo_sums);
             result.stats_ms = msSince(t0) - raster_ms;
             result.gpu_ms = timer->millis();
+            finishPending();  // photo n - 1, whose compaction ran beside this photo's device work
+            pending.emplace();
+            pending->n = n;
+            pending->result = std::move(result);
+            pending->stats = std::async(std::launch::async, [&photo_sums, &faces = pending->result.faces,
+                                                             photo_index] {
+                return compactFaceStats(photo_sums, faces, photo_index);
+            });
         } else {
             t0 = Clock::now();
             result.buffer = rasterizeCpu(raster_mesh, view, &result.faces);
@@ -175,14 +213,10 @@ VisibilityRun computeVisibility(vk::Context* context, const Mesh& mesh, const Sc
             result.stats_ms = msSince(t0);
             if (!options.keep_buffers) result.buffer = {};
             stream.recycle(std::move(decoded));
+            handOn(result, n);
         }
-        run.decode_ms += result.decode_ms;
-        run.raster_ms += result.raster_ms;
-        run.stats_ms += result.stats_ms;
-        ++run.photos_processed;
-        if (on_photo) on_photo(result);
-        per_photo[n] = std::move(result.stats);
     }
+    finishPending();
     run.decode_wait_ms = stream.waitMs();
     progress.update("visibility", photos.size(), photos.size(), "");
     progress.finish("visibility");
