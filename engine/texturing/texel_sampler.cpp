@@ -169,15 +169,31 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     for (uint32_t p : candidates.photos) s.photo_count = std::max(s.photo_count, p + 1);
 
     // Per-face maps, relative to the raster origin (the frame RasterView's
-    // translation is expressed in).
-    std::vector<TexelFaceGpu> maps(std::max<size_t>(mesh.faces.size(), 1));
-    for (size_t f = 0; f < mesh.faces.size(); ++f) {
-        if (raster.faces[f].page == FaceTexels::kNoPage) continue;
+    // translation is expressed in). On a CPU device written straight into the
+    // mapped buffer: no host vector and no staging copy (two fewer copies of
+    // 48 bytes a face at the job's memory peak).
+    const size_t map_count = std::max<size_t>(mesh.faces.size(), 1);
+    const VkDeviceSize map_bytes = map_count * sizeof(TexelFaceGpu);
+    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                         s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal, "texel face maps");
+    std::vector<TexelFaceGpu> host_maps;
+    if (!s.host_memory) host_maps.resize(map_count);
+    TexelFaceGpu* maps = s.host_memory ? reinterpret_cast<TexelFaceGpu*>(s.faces.mapped()) : host_maps.data();
+    for (size_t f = 0; f < map_count; ++f) {
+        if (f >= mesh.faces.size() || raster.faces[f].page == FaceTexels::kNoPage) {
+            maps[f] = TexelFaceGpu{};
+            continue;
+        }
         const glm::dvec3 p[3] = {mesh.positions[mesh.faces[f][0]] - raster_mesh.origin,
                                  mesh.positions[mesh.faces[f][1]] - raster_mesh.origin,
                                  mesh.positions[mesh.faces[f][2]] - raster_mesh.origin};
         maps[f] = faceMap(raster.faces[f], p);
     }
+    if (s.host_memory)
+        s.faces.flush();
+    else
+        vk::upload(s.ctx, s.faces, host_maps.data(), map_bytes);
+    std::vector<TexelFaceGpu>().swap(host_maps);
     // One entry per face in affine mode (rewritten per photo), else a stub
     // the binding can point at.
     const size_t affine_entries = options.affine ? std::max<size_t>(mesh.faces.size(), 1) : 1;
@@ -191,10 +207,6 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         for (size_t f = 0; f < mesh.faces.size(); ++f)
             for (int k = 0; k < 3; ++k) s.face_points[f][k] = mesh.positions[mesh.faces[f][k]] - raster_mesh.origin;
     }
-    const VkDeviceSize map_bytes = maps.size() * sizeof(TexelFaceGpu);
-    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                         vk::MemoryKind::DeviceLocal, "texel face maps");
-    vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
     s.face_map_texels = vk::BufferView(s.ctx, s.faces, VK_FORMAT_R32G32B32A32_SFLOAT, 0, map_bytes, "texel face maps");
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kTexels,
                          vk::MemoryKind::HostVisible, "texel ranks");
@@ -236,9 +248,16 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         page.owner = vk::Buffer(s.ctx, bytes, usage, kind, "atlas owner map");
         page.owner_texels = vk::BufferView(s.ctx, page.owner, VK_FORMAT_R32_UINT, 0, bytes, "atlas owner map");
+        // The sampler holds the owner map now (takeOwner gives it back): the
+        // host copy goes as soon as the device's exists (on a CPU device the
+        // tile scan below reads the mapped one), so the two largest arrays of
+        // a job never exist three times at once.
+        const uint32_t* owner = map.owner.data();
         if (s.host_memory) {
             std::memcpy(page.owner.mapped(), map.owner.data(), bytes);
             page.owner.flush();
+            std::vector<uint32_t>().swap(map.owner);
+            owner = reinterpret_cast<const uint32_t*>(page.owner.mapped());
         } else {
             vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
         }
@@ -254,7 +273,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
                 const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(map.height));
                 const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(map.width));
                 for (uint32_t y = ty * kTile; y < y1; ++y) {
-                    const uint32_t* row = map.owner.data() + static_cast<size_t>(y) * map.width;
+                    const uint32_t* row = owner + static_cast<size_t>(y) * map.width;
                     for (uint32_t x = tx * kTile; x < x1; ++x) {
                         const uint32_t own = row[x];
                         if (own == AtlasPageMap::kFree || own == last_owner) continue;
@@ -269,10 +288,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
                 for (uint32_t p : photos_here) page.tiles_of_photo[p].push_back(ty * tiles_x + tx);
             }
         }
-        // The sampler holds the owner map now (takeOwner gives it back): the
-        // host copy goes before the texel pages are allocated, so the two
-        // largest arrays of a job never exist three times at once.
-        std::vector<uint32_t>().swap(map.owner);
+        std::vector<uint32_t>().swap(map.owner);  // (already gone on a CPU device)
         page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
         page.texel_codes = vk::BufferView(s.ctx, page.texels, VK_FORMAT_R32_UINT, 0, bytes, "atlas texels");
         const VkDeviceSize accum_bytes = options.blend ? largest : 16;
