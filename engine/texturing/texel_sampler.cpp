@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <optional>
 #include <span>
 #include <utility>
@@ -137,6 +138,41 @@ struct GpuTexelSampler::Impl {
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
 
+namespace {
+// Per photo, the tiles (index ty * tiles_x + tx, increasing) of tile rows
+// [ty0, ty1) of a page whose owners have the photo among their candidates.
+std::vector<std::vector<uint32_t>> tileLists(const uint32_t* owner, int width, int height,
+                                             const TexelCandidates& candidates, uint32_t photo_count, uint32_t ty0,
+                                             uint32_t ty1) {
+    std::vector<std::vector<uint32_t>> lists(photo_count);
+    std::vector<uint32_t> photos_here;
+    const uint32_t tiles_x = tilesAcross(width);
+    for (uint32_t ty = ty0; ty < ty1; ++ty) {
+        for (uint32_t tx = 0; tx < tiles_x; ++tx) {
+            photos_here.clear();
+            uint32_t last_owner = AtlasPageMap::kFree;
+            const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(height));
+            const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(width));
+            for (uint32_t y = ty * kTile; y < y1; ++y) {
+                const uint32_t* row = owner + static_cast<size_t>(y) * static_cast<size_t>(width);
+                for (uint32_t x = tx * kTile; x < x1; ++x) {
+                    const uint32_t own = row[x];
+                    if (own == AtlasPageMap::kFree || own == last_owner) continue;
+                    last_owner = own;
+                    const uint32_t f = own - 1;
+                    for (uint32_t i = candidates.offsets[f]; i < candidates.offsets[f + 1]; ++i)
+                        photos_here.push_back(candidates.photos[i]);
+                }
+            }
+            std::sort(photos_here.begin(), photos_here.end());
+            photos_here.erase(std::unique(photos_here.begin(), photos_here.end()), photos_here.end());
+            for (uint32_t p : photos_here) lists[p].push_back(ty * tiles_x + tx);
+        }
+    }
+    return lists;
+}
+}  // namespace
+
 GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, const Mesh& mesh,
                                  const RasterMesh& raster_mesh, TexelCandidates candidates_in,
                                  const TexelSamplerOptions& options)
@@ -228,7 +264,6 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     s.stub_texels = vk::BufferView(s.ctx, s.silhouette_stub, VK_FORMAT_R32_UINT, 0, 4, "texel stub");
 
     const VkDeviceSize range = s.ctx.limits().maxStorageBufferRange;
-    std::vector<uint32_t> photos_here;
     for (size_t k = 0; k < raster.pages.size(); ++k) {
         AtlasPageMap& map = raster.pages[k];
         Impl::Page page;
@@ -262,32 +297,19 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
         }
 
-        // Which photos each tile needs: the union of its owners' candidates.
-        page.tiles_of_photo.resize(s.photo_count);
-        const uint32_t tiles_x = tilesAcross(map.width), tiles_y = tilesAcross(map.height);
+        // Which photos each tile needs: the union of its owners' candidates,
+        // tile rows split between two threads (their lists are concatenated
+        // in row order, so the result is one thread's).
+        const uint32_t tiles_y = tilesAcross(map.height);
+        const uint32_t mid = tiles_y / 2;
+        auto lower = std::async(std::launch::async, [&] {
+            return tileLists(owner, map.width, map.height, candidates, s.photo_count, mid, tiles_y);
+        });
+        page.tiles_of_photo = tileLists(owner, map.width, map.height, candidates, s.photo_count, 0, mid);
+        std::vector<std::vector<uint32_t>> rest = lower.get();
+        for (uint32_t p = 0; p < s.photo_count; ++p)
+            page.tiles_of_photo[p].insert(page.tiles_of_photo[p].end(), rest[p].begin(), rest[p].end());
         size_t max_tiles = 1;
-        for (uint32_t ty = 0; ty < tiles_y; ++ty) {
-            for (uint32_t tx = 0; tx < tiles_x; ++tx) {
-                photos_here.clear();
-                uint32_t last_owner = AtlasPageMap::kFree;
-                const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(map.height));
-                const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(map.width));
-                for (uint32_t y = ty * kTile; y < y1; ++y) {
-                    const uint32_t* row = owner + static_cast<size_t>(y) * map.width;
-                    for (uint32_t x = tx * kTile; x < x1; ++x) {
-                        const uint32_t own = row[x];
-                        if (own == AtlasPageMap::kFree || own == last_owner) continue;
-                        last_owner = own;
-                        const uint32_t f = own - 1;
-                        for (uint32_t i = candidates.offsets[f]; i < candidates.offsets[f + 1]; ++i)
-                            photos_here.push_back(candidates.photos[i]);
-                    }
-                }
-                std::sort(photos_here.begin(), photos_here.end());
-                photos_here.erase(std::unique(photos_here.begin(), photos_here.end()), photos_here.end());
-                for (uint32_t p : photos_here) page.tiles_of_photo[p].push_back(ty * tiles_x + tx);
-            }
-        }
         std::vector<uint32_t>().swap(map.owner);  // (already gone on a CPU device)
         page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
         page.texel_codes = vk::BufferView(s.ctx, page.texels, VK_FORMAT_R32_UINT, 0, bytes, "atlas texels");
