@@ -205,31 +205,15 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     for (uint32_t p : candidates.photos) s.photo_count = std::max(s.photo_count, p + 1);
 
     // Per-face maps, relative to the raster origin (the frame RasterView's
-    // translation is expressed in). On a CPU device written straight into the
-    // mapped buffer: no host vector and no staging copy (two fewer copies of
-    // 48 bytes a face at the job's memory peak).
-    const size_t map_count = std::max<size_t>(mesh.faces.size(), 1);
-    const VkDeviceSize map_bytes = map_count * sizeof(TexelFaceGpu);
-    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                         s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal, "texel face maps");
-    std::vector<TexelFaceGpu> host_maps;
-    if (!s.host_memory) host_maps.resize(map_count);
-    TexelFaceGpu* maps = s.host_memory ? reinterpret_cast<TexelFaceGpu*>(s.faces.mapped()) : host_maps.data();
-    for (size_t f = 0; f < map_count; ++f) {
-        if (f >= mesh.faces.size() || raster.faces[f].page == FaceTexels::kNoPage) {
-            maps[f] = TexelFaceGpu{};
-            continue;
-        }
+    // translation is expressed in).
+    std::vector<TexelFaceGpu> maps(std::max<size_t>(mesh.faces.size(), 1));
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+        if (raster.faces[f].page == FaceTexels::kNoPage) continue;
         const glm::dvec3 p[3] = {mesh.positions[mesh.faces[f][0]] - raster_mesh.origin,
                                  mesh.positions[mesh.faces[f][1]] - raster_mesh.origin,
                                  mesh.positions[mesh.faces[f][2]] - raster_mesh.origin};
         maps[f] = faceMap(raster.faces[f], p);
     }
-    if (s.host_memory)
-        s.faces.flush();
-    else
-        vk::upload(s.ctx, s.faces, host_maps.data(), map_bytes);
-    std::vector<TexelFaceGpu>().swap(host_maps);
     // One entry per face in affine mode (rewritten per photo), else a stub
     // the binding can point at.
     const size_t affine_entries = options.affine ? std::max<size_t>(mesh.faces.size(), 1) : 1;
@@ -243,6 +227,10 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         for (size_t f = 0; f < mesh.faces.size(); ++f)
             for (int k = 0; k < 3; ++k) s.face_points[f][k] = mesh.positions[mesh.faces[f][k]] - raster_mesh.origin;
     }
+    const VkDeviceSize map_bytes = maps.size() * sizeof(TexelFaceGpu);
+    s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                         vk::MemoryKind::DeviceLocal, "texel face maps");
+    vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
     s.face_map_texels = vk::BufferView(s.ctx, s.faces, VK_FORMAT_R32G32B32A32_SFLOAT, 0, map_bytes, "texel face maps");
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kTexels,
                          vk::MemoryKind::HostVisible, "texel ranks");
