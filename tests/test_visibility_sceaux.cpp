@@ -1,8 +1,8 @@
 // Real data: the Sceaux castle (11 photos, 6 MP, photogrammetric mesh). Each
 // photo's visibility buffer must line up with the camera model: a face that
 // wins many pixels has its projected centroid (through the full camera model)
-// inside its own region of the buffer. Also the sub-pixel rule and the GPU/CPU
-// agreement on a real camera at full size.
+// inside its own region of the buffer. Also the GPU pass against the CPU
+// backend photo by photo, on the embedded half-size sample (always present).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -53,4 +53,55 @@ TEST_F(SceauxVisibility, CentroidsOfWellSeenFacesLandOnThemselves) {
         EXPECT_EQ(hits, best.size()) << image.name << ": projected centroids must land on their own face";
     });
     EXPECT_EQ(photos, 11u);
+}
+
+// The GPU pass compacts photo n's statistics on a worker while it rasterizes
+// photo n + 1 (two sum buffers in turn). Against the CPU backend on the
+// embedded half-size sample (real photos, 14.7k faces): every photo arrives in
+// order with its own statistics, and the merged table is the same.
+TEST_F(SceauxVisibility, GpuPassHandsOnEachPhotosOwnStatisticsInOrder) {
+    const fs::path sample = fs::path(VKTEX_TEST_DATA_DIR) / "sceaux_small";
+    const vktex::Mesh mesh = vktex::loadMesh(sample / "scene_mesh.ply");
+    const vktex::Scene scene = vktex::loadScene({sample, std::nullopt, std::nullopt});
+    struct Seen {
+        size_t photo;
+        std::vector<vktex::FaceViewStats> stats;
+    };
+    auto run = [&](vktex::VisibilityBackend backend, std::vector<Seen>& seen) {
+        vktex::VisibilityOptions options;
+        options.backend = backend;
+        options.photos = {"00002.jpg", "00005.jpg", "00007.jpg", "00009.jpg"};
+        vktex::NoProgress quiet;
+        return vktex::computeVisibility(&ctx(), mesh, scene, options, quiet, [&](const vktex::PhotoVisibility& v) {
+            seen.push_back({v.photo, v.stats});
+        });
+    };
+    std::vector<Seen> gpu_seen, cpu_seen;
+    const vktex::VisibilityRun gpu = run(vktex::VisibilityBackend::Gpu, gpu_seen);
+    const vktex::VisibilityRun cpu = run(vktex::VisibilityBackend::Cpu, cpu_seen);
+    auto expectSame = [](const std::vector<vktex::FaceViewStats>& g, const std::vector<vktex::FaceViewStats>& c,
+                         const char* what) {
+        ASSERT_EQ(g.size(), c.size()) << what;
+        for (size_t i = 0; i < g.size(); ++i) {
+            ASSERT_EQ(g[i].face, c[i].face) << what << " entry " << i;
+            ASSERT_EQ(g[i].photo, c[i].photo) << what << " entry " << i;
+            EXPECT_EQ(g[i].visible_pixels, c[i].visible_pixels) << what << " face " << g[i].face;
+            EXPECT_EQ(g[i].subpixel, c[i].subpixel) << what << " face " << g[i].face;
+            EXPECT_EQ(g[i].projected_area, c[i].projected_area) << what << " face " << g[i].face;
+            EXPECT_NEAR(g[i].mean_cos, c[i].mean_cos, 1e-5) << what << " face " << g[i].face;
+            EXPECT_NEAR(g[i].gmi, c[i].gmi, 1e-5 * std::max(1.0, c[i].gmi)) << what << " face " << g[i].face;
+            for (int k = 0; k < 3; ++k)
+                EXPECT_NEAR(g[i].mean_colour[k], c[i].mean_colour[k], 1e-5f) << what << " face " << g[i].face;
+        }
+    };
+    ASSERT_EQ(gpu_seen.size(), 4u);
+    ASSERT_EQ(cpu_seen.size(), 4u);
+    for (size_t n = 0; n < gpu_seen.size(); ++n) {
+        EXPECT_EQ(gpu_seen[n].photo, cpu_seen[n].photo);
+        ASSERT_FALSE(gpu_seen[n].stats.empty());
+        // Each photo's own: the photo index in its entries is its own.
+        for (const vktex::FaceViewStats& s : gpu_seen[n].stats) ASSERT_EQ(s.photo, gpu_seen[n].photo);
+        expectSame(gpu_seen[n].stats, cpu_seen[n].stats, "per photo");
+    }
+    expectSame(gpu.stats, cpu.stats, "merged");
 }
