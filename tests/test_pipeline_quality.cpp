@@ -98,13 +98,15 @@ TEST_F(QualityJob, ExposureGainsMakeBothSidesOfASeamAgree) {
     EXPECT_TRUE(on_report.quality.exposure_run);
     EXPECT_FALSE(off_report.quality.exposure_run);
     // Solved beside view selection and charts: its stage is listed in
-    // pipeline order, after photo consistency, and marked as overlapping.
+    // pipeline order, after photo consistency, and marked as overlapping
+    // (as is the adjacency, built beside the visibility pass, listed after it).
     std::vector<std::string> order;
     for (const StageTiming& st : on_report.stages) {
         order.push_back(st.name);
-        EXPECT_EQ(st.overlapped, st.name == "exposure") << st.name;
+        EXPECT_EQ(st.overlapped, st.name == "exposure" || st.name == "adjacency") << st.name;
     }
     const auto at = [&](const char* name) { return std::find(order.begin(), order.end(), name) - order.begin(); };
+    EXPECT_EQ(at("adjacency"), at("visibility") + 1);
     EXPECT_EQ(at("exposure"), at("photo consistency") + 1);
     EXPECT_EQ(at("view selection"), at("exposure") + 1);
     for (const StageTiming& st : off_report.stages) EXPECT_NE(st.name, "exposure");
