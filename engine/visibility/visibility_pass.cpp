@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <future>
-#include <optional>
 #include <chrono>
+#include <future>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "core/error.h"
