@@ -11,6 +11,7 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <type_traits>
 #include <utility>
 
 #include "atlas/atlas_raster.h"
@@ -45,6 +46,24 @@ using Clock = std::chrono::steady_clock;
 constexpr int kSilhouetteRings = 2;
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// A result computed on a worker thread beside the job's own stages, with the
+// worker's wall time (the entry of an overlapped stage).
+template <class T>
+struct Timed {
+    T value;
+    double wall_ms = 0;
+};
+
+template <class F>
+std::future<Timed<std::invoke_result_t<F>>> onWorker(F work) {
+    return std::async(std::launch::async, [work = std::move(work)]() mutable {
+        const auto t0 = Clock::now();
+        Timed<std::invoke_result_t<F>> out{work(), 0.0};
+        out.wall_ms = msSince(t0);
+        return out;
+    });
+}
 
 // Current resident set, MB (for the per-stage debug lines).
 double residentMb() {
@@ -181,16 +200,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     // needs only the mesh, so it is built on a worker beside the visibility
     // pass (whose device threads leave a core idle part of the time). Its
     // stage entry is its own wall time, marked as overlapping.
-    struct TimedAdjacency {
-        FaceAdjacency adjacency;
-        double wall_ms = 0;
-    };
-    std::future<TimedAdjacency> adjacency_job = std::async(std::launch::async, [&mesh] {
-        const auto t0 = Clock::now();
-        TimedAdjacency out{buildFaceAdjacency(mesh), 0.0};
-        out.wall_ms = msSince(t0);
-        return out;
-    });
+    std::future<Timed<FaceAdjacency>> adjacency_job = onWorker([&mesh] { return buildFaceAdjacency(mesh); });
 
     // ---- Pass 1: visibility and per-(face, photo) statistics.
     StageClock vis_clock(report, "visibility");
@@ -214,8 +224,8 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     vis_clock.done();
 
-    TimedAdjacency built = adjacency_job.get();
-    const FaceAdjacency adjacency = std::move(built.adjacency);
+    Timed<FaceAdjacency> built = adjacency_job.get();
+    const FaceAdjacency adjacency = std::move(built.value);
     report.stages.push_back(StageTiming{"adjacency", built.wall_ms, 0.0, true});
     log::debug(cat("stage adjacency: ", built.wall_ms, " ms on a worker, beside the visibility pass"));
 
@@ -238,26 +248,17 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     // statistics too); joined before the atlas. Its stage entry is its own
     // wall time, marked as overlapping the stages after it.
     quality.gains.assign(scene.photos.size(), glm::vec3(1.0f));
-    struct TimedGains {
-        ExposureGains gains;
-        double wall_ms = 0;
-    };
-    std::future<TimedGains> exposure;
+    std::future<Timed<ExposureGains>> exposure;
     const size_t exposure_stage = report.stages.size();
     if (options.exposure && measures_colour)
-        exposure = std::async(std::launch::async, [&vis_stats, photos = scene.photos.size()] {
-            const auto t0 = Clock::now();
-            TimedGains out{solveExposureGains(vis_stats, photos), 0.0};
-            out.wall_ms = msSince(t0);
-            return out;
-        });
+        exposure = onWorker([&vis_stats, photos = scene.photos.size()] { return solveExposureGains(vis_stats, photos); });
     auto joinExposure = [&] {
         if (!exposure.valid()) return;
-        const TimedGains done = exposure.get();
+        const Timed<ExposureGains> done = exposure.get();
         quality.exposure_run = true;
-        quality.gains = done.gains.gains;
-        quality.exposure_rms_before = done.gains.rms_before;
-        quality.exposure_rms_after = done.gains.rms_after;
+        quality.gains = done.value.gains;
+        quality.exposure_rms_before = done.value.rms_before;
+        quality.exposure_rms_after = done.value.rms_after;
         StageTiming timing{"exposure", done.wall_ms, 0.0, true};
         report.stages.insert(report.stages.begin() + std::ptrdiff_t(exposure_stage), timing);
         log::debug(cat("stage exposure: ", done.wall_ms, " ms on a worker, beside the stages after it"));
