@@ -44,8 +44,8 @@ void main() {
     if (pc.cull_back_faces != 0u && back_facing) return;
     const bool small = rasterizeOrAppend(a.fixed_xy, b.fixed_xy, c.fixed_xy, vec3(a.camera.w, b.camera.w, c.camera.w),
                                          f, pc.width, pc.band_height, pc.triangle_capacity) != 0u;
-    // One counter update per subgroup, not per face: every invocation of the
-    // dispatch adding to one address was ~8 % of the setup pass on lavapipe.
+    // One counter update per subgroup, not per face: every invocation adding
+    // to one address cost ~8 % of the raster time on lavapipe (46ba69d).
     const uint small_count = subgroupBallotBitCount(subgroupBallot(small));
     if (subgroupElect() && small_count != 0u) atomicAdd(counters.small_triangles, uint64_t(small_count));
 }

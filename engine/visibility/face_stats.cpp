@@ -364,12 +364,11 @@ void GpuFaceStats::finishPhotoSums(FaceStatsSums& sums) {
     Impl& s = *m_impl;
     if (!s.photo_open) throw Error("photo statistics: finishPhotoSums called without beginPhoto");
     s.photo_open = false;
-    if (sums.visible.size() != s.face_count) sums = FaceStatsSums(s.face_count);
-    if (!s.have_band || s.face_count == 0) {  // nothing accumulated: no face seen
-        for (auto* v : {&sums.gmi, &sums.cos, &sums.r, &sums.g, &sums.b}) std::fill(v->begin(), v->end(), 0);
-        for (auto* v : {&sums.visible, &sums.subpixel}) std::fill(v->begin(), v->end(), 0u);
+    if (!s.have_band || s.face_count == 0) {  // nothing accumulated: no face seen, all sums zero
+        sums = FaceStatsSums(s.face_count);
         return;
     }
+    if (sums.visible.size() != s.face_count) sums = FaceStatsSums(s.face_count);
     s.have_band = false;
     FaceStatsPush push = s.last_push;
     push.mode = shader::kSubpixelModeSample;
