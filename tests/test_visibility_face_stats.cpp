@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "face_stats_shared.h"
 #include "spv/photo_gradient_spv.h"
+#include "support/stats_compare.h"
 #include "support/vk_test.h"
 #include "visibility/cpu_raster.h"
 #include "visibility/face_stats.h"
@@ -29,9 +30,6 @@
 namespace vktex {
 namespace {
 
-// GPU and CPU run the same float code (face_stats_shared.h); this bounds what a
-// non-IEEE sqrt/division on a real GPU may change. visible_pixels is compared exactly.
-constexpr double kRelTolerance = 1e-5;
 constexpr float kNear = 0.01f;
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 
@@ -197,26 +195,7 @@ std::vector<FaceViewStats> cpuStats(const TestScene& s, const Rasterized& r, uin
     return faceStatsCpu(s.mesh, s.view, r.buffer, r.faces, s.photo, s.camera, photo_index, band_rows);
 }
 
-void expectNearRel(double got, double want, const char* what, uint32_t face) {
-    EXPECT_NEAR(got, want, kRelTolerance * std::max(1.0, std::abs(want))) << what << " of face " << face;
-}
-
-void expectSameStats(const std::vector<FaceViewStats>& gpu, const std::vector<FaceViewStats>& cpu) {
-    ASSERT_EQ(gpu.size(), cpu.size());
-    for (size_t i = 0; i < gpu.size(); ++i) {
-        const FaceViewStats &g = gpu[i], &c = cpu[i];
-        ASSERT_EQ(g.face, c.face) << "entry " << i;
-        EXPECT_EQ(g.photo, c.photo);
-        EXPECT_EQ(g.visible_pixels, c.visible_pixels) << "face " << g.face;
-        EXPECT_EQ(g.subpixel, c.subpixel) << "face " << g.face;
-        EXPECT_EQ(g.back_facing, c.back_facing) << "face " << g.face;
-        EXPECT_EQ(g.projected_area, c.projected_area) << "face " << g.face;
-        expectNearRel(g.visible_fraction, c.visible_fraction, "visible_fraction", g.face);
-        expectNearRel(g.mean_cos, c.mean_cos, "mean_cos", g.face);
-        expectNearRel(g.gmi, c.gmi, "gmi", g.face);
-        for (int k = 0; k < 3; ++k) expectNearRel(g.mean_colour[k], c.mean_colour[k], "mean_colour", g.face);
-    }
-}
+using test::expectSameStats;  // support/stats_compare.h
 
 std::optional<FaceViewStats> find(const std::vector<FaceViewStats>& stats, uint32_t face) {
     for (const FaceViewStats& s : stats)

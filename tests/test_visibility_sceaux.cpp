@@ -11,6 +11,7 @@
 #include "scene/mesh.h"
 #include "scene/scene.h"
 #include "support/cli_run.h"
+#include "support/stats_compare.h"
 #include "support/vk_test.h"
 #include "visibility/visibility_pass.h"
 
@@ -79,21 +80,6 @@ TEST_F(SceauxVisibility, GpuPassHandsOnEachPhotosOwnStatisticsInOrder) {
     std::vector<Seen> gpu_seen, cpu_seen;
     const vktex::VisibilityRun gpu = run(vktex::VisibilityBackend::Gpu, gpu_seen);
     const vktex::VisibilityRun cpu = run(vktex::VisibilityBackend::Cpu, cpu_seen);
-    auto expectSame = [](const std::vector<vktex::FaceViewStats>& g, const std::vector<vktex::FaceViewStats>& c,
-                         const char* what) {
-        ASSERT_EQ(g.size(), c.size()) << what;
-        for (size_t i = 0; i < g.size(); ++i) {
-            ASSERT_EQ(g[i].face, c[i].face) << what << " entry " << i;
-            ASSERT_EQ(g[i].photo, c[i].photo) << what << " entry " << i;
-            EXPECT_EQ(g[i].visible_pixels, c[i].visible_pixels) << what << " face " << g[i].face;
-            EXPECT_EQ(g[i].subpixel, c[i].subpixel) << what << " face " << g[i].face;
-            EXPECT_EQ(g[i].projected_area, c[i].projected_area) << what << " face " << g[i].face;
-            EXPECT_NEAR(g[i].mean_cos, c[i].mean_cos, 1e-5) << what << " face " << g[i].face;
-            EXPECT_NEAR(g[i].gmi, c[i].gmi, 1e-5 * std::max(1.0, c[i].gmi)) << what << " face " << g[i].face;
-            for (int k = 0; k < 3; ++k)
-                EXPECT_NEAR(g[i].mean_colour[k], c[i].mean_colour[k], 1e-5f) << what << " face " << g[i].face;
-        }
-    };
     ASSERT_EQ(gpu_seen.size(), 4u);
     ASSERT_EQ(cpu_seen.size(), 4u);
     for (size_t n = 0; n < gpu_seen.size(); ++n) {
@@ -101,7 +87,7 @@ TEST_F(SceauxVisibility, GpuPassHandsOnEachPhotosOwnStatisticsInOrder) {
         ASSERT_FALSE(gpu_seen[n].stats.empty());
         // Each photo's own: the photo index in its entries is its own.
         for (const vktex::FaceViewStats& s : gpu_seen[n].stats) ASSERT_EQ(s.photo, gpu_seen[n].photo);
-        expectSame(gpu_seen[n].stats, cpu_seen[n].stats, "per photo");
+        vktex::test::expectSameStats(gpu_seen[n].stats, cpu_seen[n].stats, "per photo");
     }
-    expectSame(gpu.stats, cpu.stats, "merged");
+    vktex::test::expectSameStats(gpu.stats, cpu.stats, "merged");
 }
