@@ -1,6 +1,8 @@
 // Step 1 of texel sampling (texel_sample_shared.h): over one chunk of the tiles
 // listed for a photo, appends to work[] every texel whose owner face has the
-// photo as a candidate and whose alpha code the photo could still improve.
+// photo as a candidate and whose alpha code the photo could still improve
+// (texel_verdict_glsl.h: a photo the consistency test rejected there can give
+// only a rejected code).
 // One workgroup per tile; each subgroup reserves its entries with one atomic.
 // Everything is computed for every invocation (no early return), so the
 // subgroup operations see the whole subgroup.
@@ -10,6 +12,7 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
 #include "texel_sample_shared.h"
+#include "texel_consistency_shared.h"
 #include "texel_fetch_glsl.h"
 
 layout(local_size_x = kTexelTileSide, local_size_y = kTexelTileSide) in;
@@ -22,8 +25,12 @@ layout(binding = kTexelBindingTiles) uniform usamplerBuffer tiles;
 layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams params; };
 layout(std430, binding = kTexelBindingWork) writeonly buffer Work { uint work[]; };
 layout(std430, binding = kTexelBindingWorkCount) buffer WorkCount { uint work_count; };
+layout(binding = kTexelBindingVerdicts) uniform usamplerBuffer verdicts;
+layout(binding = kTexelBindingCheckRanks) uniform usamplerBuffer check_ranks;
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
+
+#include "texel_verdict_glsl.h"
 
 void main() {
     const uint slot = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
@@ -39,7 +46,9 @@ void main() {
     live = live && rank != kNotCandidate;
     const uint current_code = live ? fetchUint(texels, index) >> 24u : 0u;
     const bool blend = (params.flags & kTexelFlagBlend) != 0u;
-    live = live && (blend || texelCode(true, rank) > current_code);  // else it cannot improve
+    // Else it cannot improve (a photo rejected here can at best give a rejected code).
+    const bool rejected = live && !blend && photoRejectedAt(tx, ty);
+    live = live && (blend || texelCodeChecked(true, rejected, rank) > current_code);
 
     const uvec4 ballot = subgroupBallot(live);
     const uint count = subgroupBallotBitCount(ballot);

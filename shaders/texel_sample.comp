@@ -5,6 +5,7 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
 #include "texel_sample_shared.h"
+#include "texel_consistency_shared.h"
 #include "face_stats_shared.h"
 #include "silhouette_map_shared.h"
 #include "texel_fetch_glsl.h"
@@ -23,10 +24,13 @@ layout(std140, binding = kTexelBindingParams) uniform Params { TexelPhotoParams 
 layout(std430, binding = kTexelBindingAffine) readonly buffer Affine { TexelAffineGpu affine[]; };
 layout(std430, binding = kTexelBindingAccum) buffer Accum { uvec4 accum[]; };
 layout(binding = kTexelBindingSilhouette) uniform usamplerBuffer silhouette;
+layout(binding = kTexelBindingVerdicts) uniform usamplerBuffer verdicts;
+layout(binding = kTexelBindingCheckRanks) uniform usamplerBuffer check_ranks;
 
 layout(push_constant) uniform Push { TexelSamplePush pc; };
 
 #include "texel_visibility_glsl.h"
+#include "texel_verdict_glsl.h"
 
 vec4 catmullRomWeights(float t) {
     const float t2 = t * t, t3 = t2 * t;
@@ -73,7 +77,8 @@ void main() {
     const uint current = texels[index];
     const uint current_code = current >> 24u;
     const bool blend = (params.flags & kTexelFlagBlend) != 0u;
-    if (!blend && texelCode(true, rank) <= current_code) return;  // cannot improve
+    const bool rejected = photoRejectedAt(tx, ty);
+    if (!blend && texelCodeChecked(true, rejected, rank) <= current_code) return;  // cannot improve
 
     const TexelFaceGpu f =
         TexelFaceGpu(texelFetch(faces, int(3u * face)), texelFetch(faces, int(3u * face + 1u)),
@@ -118,8 +123,8 @@ void main() {
                 const uint t00 = fetchUint(photo, t.i00), t10 = fetchUint(photo, t.i10);
                 const uint t01 = fetchUint(photo, t.i01), t11 = fetchUint(photo, t.i11);
                 strict = strict && !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
-                code = texelCode(strict, rank);
-                if (blend && strict) {
+                code = texelCodeChecked(strict, rejected, rank);
+                if (blend && strict && !rejected) {
                     const vec3 n = cross(f.pu.xyz, f.pv.xyz);
                     const float area = length(n);  // world area of one texel
                     if (area > 0.0f) {

@@ -61,7 +61,12 @@ VKTEX_CONST(uint, kTexelBindingSilhouette, 10);  // uint map[]: the band's silho
                                                  // kTexelFlagSilhouetteGuard, else a stub)
 VKTEX_CONST(uint, kTexelBindingWork, 11);       // uint work[]: page texel indices the sample pass visits
 VKTEX_CONST(uint, kTexelBindingWorkCount, 12);  // uint: entries of work[], appended by texel_compact.comp
-VKTEX_CONST(uint, kTexelBindingCount, 13);
+// Per-texel photo consistency (texel_consistency_shared.h; kTexelFlagConsistency, else stubs):
+VKTEX_CONST(uint, kTexelBindingVerdicts, 13);   // uvec2 verdict[] per block: (representative, verdict word)
+VKTEX_CONST(uint, kTexelBindingSlots, 14);      // uint slots[]: kConsistencySlots per block (the evidence pass writes)
+VKTEX_CONST(uint, kTexelBindingReps, 15);       // uint reps[] per block: (face + 1) << 4 | texel in block, 0 = none
+VKTEX_CONST(uint, kTexelBindingCheckRanks, 16); // uint per mesh face: this photo's slot among its checked candidates
+VKTEX_CONST(uint, kTexelBindingCount, 17);
 
 // TexelPhotoParams::flags.
 // Per-face visibility methods (vertex, threshold) decide a face as a whole and
@@ -91,6 +96,11 @@ VKTEX_CONST(uint, kTexelFlagBlend, 8u);
 // again when the model is rendered: a sharper first resampling keeps detail
 // a texel scale of 1 would otherwise blur twice.
 VKTEX_CONST(uint, kTexelFlagBicubic, 16u);
+// Per-texel photo consistency (texel_consistency_shared.h): a sample from a
+// photo the texel's block rejects as foreign-occluded gets a rejected code
+// (below every accepted one), so it is kept only where no other photo sees
+// the texel at all.
+VKTEX_CONST(uint, kTexelFlagConsistency, 32u);
 VKTEX_CONST(float, kBlendBorderPx, 32.0f);
 VKTEX_CONST(float, kBlendWeightScale, 256.0f);
 
@@ -102,6 +112,7 @@ VKTEX_CONST(uint, kTexelFree, 0u);        // no owner (never written)
 VKTEX_CONST(uint, kTexelUnsampled, 1u);   // owned, no photo saw it so far
 VKTEX_CONST(uint, kTexelStrictBase, 255u);   // strict sample of rank r: 255 - r
 VKTEX_CONST(uint, kTexelLenientBase, 192u);  // lenient sample of rank r: 192 - r (> strict codes of rank 62: 193)
+VKTEX_CONST(uint, kTexelRejectedBase, 129u);  // sample of rank r from a rejected photo: 129 - r (< lenient codes: 130)
 
 // Relative depth tolerance: kTexelDepthTolerance pixel footprints of the
 // ideal frame (a footprint at depth z is z / f), as for sub-pixel faces.
@@ -141,6 +152,8 @@ struct TexelPhotoParams {
     uint flags;              // kTexelFlag*
     int silhouette_px;       // the guard's reach beyond the 4 x 4 window, ideal pixels
     vec4 gain;               // per-channel exposure gain applied to the sampled colour (w unused)
+    vec4 consistency;        // x: the photo's noise sigma (8-bit levels), y: misregistration allowance (pixels);
+                             // z, w unused (texel_consistency_sample.comp)
 };
 
 struct TexelSamplePush {
@@ -157,7 +170,7 @@ struct TexelSamplePush {
 #ifdef __cplusplus
 static_assert(sizeof(TexelFaceGpu) == 48);
 static_assert(sizeof(TexelAffineGpu) == 32);
-static_assert(sizeof(TexelPhotoParams) == 192 && offsetof(TexelPhotoParams, gain) == 176 && offsetof(TexelPhotoParams, rotation0) == 64 &&
+static_assert(sizeof(TexelPhotoParams) == 208 && offsetof(TexelPhotoParams, consistency) == 192 && offsetof(TexelPhotoParams, gain) == 176 && offsetof(TexelPhotoParams, rotation0) == 64 &&
               offsetof(TexelPhotoParams, ideal_projection) == 128 && offsetof(TexelPhotoParams, photo_width) == 144 &&
               offsetof(TexelPhotoParams, depth_tolerance) == 160);
 static_assert(sizeof(TexelSamplePush) == 32);
@@ -166,6 +179,10 @@ static_assert(sizeof(TexelSamplePush) == 32);
 // Alpha code of a sample of rank `rank`.
 VKTEX_FN uint texelCode(bool strict, uint rank) {
     return strict ? kTexelStrictBase - rank : kTexelLenientBase - rank;
+}
+// ... and of a sample from a photo the consistency test rejected there.
+VKTEX_FN uint texelCodeChecked(bool strict, bool rejected, uint rank) {
+    return rejected ? kTexelRejectedBase - rank : texelCode(strict, rank);
 }
 
 #ifdef __cplusplus

@@ -150,15 +150,18 @@ void blurPhotos(const fs::path& dir, const test::SyntheticScene& scene) {
 // keep it as a fallback although the low photo sees them whole: they touch
 // the mesh's border); without it, it is darkened (every channel below 85 %
 // of the analytic colour). Measured: 0 darkened texels with it, 270 of 632
-// without.
+// without. The guard is measured alone (the per-texel consistency test off);
+// that test on its own also catches the bleed here: the two photos disagree
+// on the strip and the one the neighbouring blocks agree with wins.
 TEST_F(QualityJob, TheSilhouetteGuardKeepsBackgroundOffAnEdge) {
     test::TempDir tmp;
     const test::SyntheticScene scene = test::panelOnFloorScene();
     test::writeSceneDir(scene, tmp.path());
     blurPhotos(tmp.path(), scene);
-    auto darkenedTopTexels = [&](int silhouette_px, size_t& strip) {
+    auto darkenedTopTexels = [&](int silhouette_px, size_t& strip, bool texel_consistency = false) {
         TextureJobOptions o = optionsFor(tmp.path(), silhouette_px >= 0 ? "guard.glb" : "no_guard.glb");
         o.silhouette_px = silhouette_px;
+        o.texel_consistency = texel_consistency;
         NoProgress quiet;
         runTextureJob(ctx(), o, quiet);
         size_t dark = 0;
@@ -181,6 +184,10 @@ TEST_F(QualityJob, TheSilhouetteGuardKeepsBackgroundOffAnEdge) {
     EXPECT_GT(strip_on, 200u);
     EXPECT_GT(off, strip_off / 10);
     EXPECT_LE(on, off / 4);
+    size_t strip_texel = 0;
+    const size_t texel_only = darkenedTopTexels(-1, strip_texel, true);
+    SCOPED_TRACE(cat("without the guard, with the per-texel test: ", texel_only, " of ", strip_texel));
+    EXPECT_LE(texel_only, off / 4);
 }
 
 // lampPostScene without its post, photos alternately darkened and

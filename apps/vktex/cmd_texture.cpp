@@ -55,7 +55,11 @@ int runTexture(const ArgList& argv) {
                {"depth-tolerance", "PX", "texel depth test tolerance in pixel footprints (default 2; zbuffer, raycast)"},
                {"t1", "D", "threshold method: T1, object-space depth threshold (default: from the mesh's edges)"},
                {"t2", "PX", "threshold method: T2, image-space search size in pixels (default: per photo)"},
-               {"no-consistency", "", "keep photos whose colour of a face disagrees with the others (occluders)"},
+               {"no-consistency", "", "keep photos whose colour of a face or texel block disagrees with the others (occluders)"},
+               {"no-texel-consistency", "", "only the per-face consistency test, not the per-texel one"},
+               {"consistency-tolerance", "D",
+                "per-texel test: log-RGB distance two photos may differ by (default 0.3; plus noise and gradient)"},
+               {"misregistration", "PX", "per-texel test: photo misregistration allowed, pixels (default 1)"},
                {"no-exposure", "", "no per-photo exposure / white-balance gains"},
                {"no-mrf", "", "per-face best photo instead of the MRF view selection (neighbours prefer one photo)"},
                {"silhouette-guard", "PX",
@@ -95,6 +99,18 @@ int runTexture(const ArgList& argv) {
     if (!(options.depth_tolerance_px >= 0.0) || !(options.depth_tolerance_px < 1e6))
         throw UsageError(cat("--depth-tolerance expects pixels >= 0, got ", options.depth_tolerance_px));
     options.photo_consistency = !args.flag("no-consistency");
+    options.texel_consistency = !args.flag("no-texel-consistency");
+    options.texel_consistency_options.base_tolerance =
+        args.number("consistency-tolerance", options.texel_consistency_options.base_tolerance);
+    if (!(options.texel_consistency_options.base_tolerance > 0.0) || !(options.texel_consistency_options.base_tolerance <= 4.0))
+        throw UsageError(cat("--consistency-tolerance expects a log-RGB distance in (0, 4], got ",
+                             options.texel_consistency_options.base_tolerance));
+    options.texel_consistency_options.misregistration_px =
+        args.number("misregistration", options.texel_consistency_options.misregistration_px);
+    if (!(options.texel_consistency_options.misregistration_px >= 0.0) ||
+        !(options.texel_consistency_options.misregistration_px <= 16.0))
+        throw UsageError(cat("--misregistration expects 0 .. 16 pixels, got ",
+                             options.texel_consistency_options.misregistration_px));
     options.exposure = !args.flag("no-exposure");
     options.mrf = !args.flag("no-mrf");
     options.seam_levelling = args.flag("seam-levelling");

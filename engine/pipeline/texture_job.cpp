@@ -11,6 +11,7 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
 #include <type_traits>
 #include <utility>
 
@@ -162,6 +163,42 @@ TexelCandidates texelCandidates(const ViewSelection& selection, const ChartSet& 
     return out;
 }
 
+// Per face, every photo that sees it (as view selection counts them: some
+// visible pixel or a sub-pixel sample, a positive score), best first by the
+// data term (ties: lower photo index), the chart photo first: the photos the
+// per-texel consistency test compares (view selection keeps only the chosen
+// photo for a face it sees whole).
+TexelCandidates checkedCandidates(const std::vector<FaceViewStats>& stats, const ChartSet& charts, DataTerm term) {
+    TexelCandidates out;
+    const size_t faces = charts.chart_photo.size();
+    out.offsets.reserve(faces + 1);
+    out.offsets.push_back(0);
+    std::vector<std::pair<double, uint32_t>> scored;
+    size_t next = 0;
+    for (size_t f = 0; f < faces; ++f) {
+        scored.clear();
+        for (; next < stats.size() && stats[next].face == f; ++next) {
+            const FaceViewStats& s = stats[next];
+            if (s.visible_pixels == 0 && !s.subpixel) continue;
+            const double score = dataTerm(s, term);
+            if (std::isfinite(score) && score > 0.0) scored.emplace_back(score, s.photo);
+        }
+        const uint32_t first = charts.chart_photo[f];
+        if (first != ViewSelection::kNoPhoto) {
+            std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
+                return a.first > b.first || (a.first == b.first && a.second < b.second);
+            });
+            out.photos.push_back(first);
+            for (const auto& [score, p] : scored) {
+                if (out.photos.size() - out.offsets.back() >= kMaxTexelCandidates) break;
+                if (p != first) out.photos.push_back(p);
+            }
+        }
+        out.offsets.push_back(static_cast<uint32_t>(out.photos.size()));
+    }
+    return out;
+}
+
 }  // namespace
 
 TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& options, Progress& progress) {
@@ -232,6 +269,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     // ---- Photo consistency: foreign occluders out before selection.
     const bool measures_colour = options.visibility == VisibilityMethod::ZBuffer;
     QualityReport& quality = report.quality;
+    // The per-face test's measured exposure of each photo (a gain: 1.3 = 30 %
+    // brighter than the others): without the exposure stage the per-texel
+    // test compares the photos at it.
+    std::vector<glm::vec3> measured_exposure(scene.photos.size(), glm::vec3(1.0f));
     if (options.photo_consistency && measures_colour) {
         StageClock clock(report, "photo consistency");
         ConsistencyResult consistency = rejectInconsistentPhotos(vis_stats, scene.photos.size());
@@ -240,6 +281,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         quality.rejected_pairs = consistency.rejected_pairs;
         quality.faces_with_rejections = consistency.faces_with_rejections;
         quality.rejected_per_photo = consistency.rejected_per_photo;
+        measured_exposure = consistency.exposure;
         vis_stats = std::move(consistency.kept);
         clock.done();
     }
@@ -324,6 +366,11 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     report.faces_untextured = charts.unseen_faces;
     chart_clock.done();
 
+    // The per-texel consistency test compares every photo that sees a face.
+    const bool texel_consistency = options.photo_consistency && options.texel_consistency && measures_colour;
+    TexelCandidates checked;
+    if (texel_consistency) checked = checkedCandidates(vis_stats, charts, options.data_term);
+
     // The statistics go once exposure is done with them: they are the job's
     // largest array until the atlas.
     joinExposure();
@@ -349,8 +396,15 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     report.faces_without_texel = raster.faces_without_texel;
     pack_clock.done();
 
-    // ---- Pass 2: texel sampling, photo after photo.
-    StageClock sample_clock(report, "texel sampling");
+    // ---- Pass 2: texel sampling, photo after photo. With the per-texel
+    // consistency test the photos are streamed twice: first its evidence
+    // (stage "texel consistency", the sampler's set-up included), then, once
+    // the consensus has decided per block which photos are foreign-occluded,
+    // the texels themselves.
+    std::optional<StageClock> consistency_clock;
+    std::optional<StageClock> sample_clock;
+    if (texel_consistency) consistency_clock.emplace(report, "texel consistency");
+    else sample_clock.emplace(report, "texel sampling");
     const RasterMesh raster_mesh = makeRasterMesh(mesh);
     TexelCandidates candidates = texelCandidates(selection, charts);
     // The selection (every face's scored candidates) is not needed again: it
@@ -367,62 +421,104 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         sampler_options.blend = options.blend;
         sampler_options.bicubic = options.bicubic;
         sampler_options.work_chunk_tiles = options.texel_work_chunk_tiles;
+        if (texel_consistency) {
+            sampler_options.consistency = options.texel_consistency_options;
+            sampler_options.consistency.enabled = true;
+            sampler_options.consistency.correct_exposure = quality.exposure_run;
+            if (!quality.exposure_run)
+                for (const glm::vec3& e : measured_exposure) sampler_options.evidence_gains.push_back(1.0f / e);
+            sampler_options.chart_of_face = charts.chart_of_face;
+            sampler_options.checked_candidates = std::move(checked);
+        }
         // The sampler takes the owner maps; they come back after sampling.
         GpuTexelSampler sampler(context, raster, mesh, raster_mesh, std::move(candidates), sampler_options);
-        std::vector<size_t> needed;
-        for (size_t index : photo_list)
-            if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);
         report.photos.resize(scene.photos.size());
-        for (size_t i = 0; i < scene.photos.size(); ++i) {
+        for (size_t i = 0; i < scene.photos.size(); ++i)
             report.photos[i].name = scene.model.images[scene.photos[i].image_index].name;
-            report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
-        }
         for (uint32_t p : charts.chart_photo)
             if (p != ViewSelection::kNoPhoto) ++report.photos[p].faces_chosen;
-        // Photos that texture many faces first: once a texel holds a strict
-        // sample from its chart photo, its fallbacks skip it at once, so
-        // fallback work mostly lands on texels that really need it. (Any
-        // order gives the same atlas.)
-        std::stable_sort(needed.begin(), needed.end(), [&](size_t a, size_t b) {
-            return report.photos[a].faces_chosen > report.photos[b].faces_chosen;
-        });
+        // The photos the sampler needs now (the consistency evidence first,
+        // when on, then the samples). Photos that texture many faces first:
+        // once a texel holds a strict sample from its chart photo, its
+        // fallbacks skip it at once, so fallback work mostly lands on texels
+        // that really need it. (Any order gives the same atlas.)
+        std::vector<size_t> needed;
         std::vector<PhotoToDecode> to_decode;
-        for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+        const auto listNeeded = [&] {
+            needed.clear();
+            to_decode.clear();
+            for (size_t index : photo_list)
+                if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);
+            for (size_t i = 0; i < scene.photos.size(); ++i)
+                report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
+            std::stable_sort(needed.begin(), needed.end(), [&](size_t a, size_t b) {
+                return report.photos[a].faces_chosen > report.photos[b].faces_chosen;
+            });
+            for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+        };
+        listNeeded();
         {  // the photos, their buffers and the rasterizer go before the pages come down
             // The first photo decodes while the rasterizer's shaders compile.
-            PhotoStream stream(std::move(to_decode), options.prefetch_photos);
+            std::optional<PhotoStream> stream;
+            stream.emplace(std::move(to_decode), options.prefetch_photos);
             GpuRasterizer rasterizer(context, raster_mesh);
             vk::GpuTimer timer(context, 512);
             RasterOptions raster_options;
             raster_options.cull_back_faces = options.cull_back_faces;
-            for (size_t n = 0; n < needed.size(); ++n) {
-                const ScenePhoto& scene_photo = scene.photos[needed[n]];
-                const ColmapImage& image = scene.model.images[scene_photo.image_index];
-                const Camera& camera = scene.model.cameraOf(image);
-                progress.update("texel sampling", n, needed.size(), image.name);
-                DecodedPhoto decoded = stream.next();
-                const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
-                timer.clear();
-                sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
-                // Copied to the device: the next photo decodes into these
-                // buffers while this one is sampled.
-                stream.recycle(std::move(decoded));
-                for (const RasterBand& band : rasterizer.bands(view.frame)) {
-                    rasterizer.rasterizeBand(view, band, &timer);
-                    sampler.sampleBand(rasterizer.keys(), band, &timer);
+            // One pass over the photos: each rasterized, then handed band by
+            // band to `use` (the consistency evidence, or the texel samples).
+            const auto streamPhotos = [&](const char* what, StageClock& clock, auto use) {
+                for (size_t n = 0; n < needed.size(); ++n) {
+                    const ScenePhoto& scene_photo = scene.photos[needed[n]];
+                    const ColmapImage& image = scene.model.images[scene_photo.image_index];
+                    const Camera& camera = scene.model.cameraOf(image);
+                    progress.update(what, n, needed.size(), image.name);
+                    DecodedPhoto decoded = stream->next();
+                    const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
+                    timer.clear();
+                    sampler.beginPhoto(static_cast<uint32_t>(needed[n]), decoded.photo, camera, view);
+                    // Copied to the device: the next photo decodes into these
+                    // buffers while this one is sampled.
+                    stream->recycle(std::move(decoded));
+                    for (const RasterBand& band : rasterizer.bands(view.frame)) {
+                        rasterizer.rasterizeBand(view, band, &timer);
+                        use(band);
+                    }
+                    clock.addGpu(timer.millis());
                 }
-                sample_clock.addGpu(timer.millis());
-                report.photos[needed[n]].used = true;
+                progress.update(what, needed.size(), needed.size(), "");
+                progress.finish(what);
+            };
+            if (texel_consistency) {
+                streamPhotos("texel consistency", *consistency_clock,
+                             [&](const RasterBand& band) { sampler.gatherConsistency(rasterizer.keys(), band, &timer); });
+                timer.clear();
+                sampler.resolveConsistency(&timer);
+                consistency_clock->addGpu(timer.millis());
+                consistency_clock->done();
+                sample_clock.emplace(report, "texel sampling");
+                stream.reset();
+                listNeeded();
+                stream.emplace(std::move(to_decode), options.prefetch_photos);
             }
+            streamPhotos("texel sampling", *sample_clock,
+                         [&](const RasterBand& band) { sampler.sampleBand(rasterizer.keys(), band, &timer); });
+            for (size_t index : needed) report.photos[index].used = true;
         }
-        progress.update("texel sampling", needed.size(), needed.size(), "");
-        progress.finish("texel sampling");
         for (size_t k = 0; k < layout.page_sizes.size(); ++k) {
             raster.pages[k].owner = sampler.takeOwner(k);
             page_texels.push_back(sampler.downloadPage(k));
+            if (const GpuTexelConsistency* c = sampler.consistency()) {
+                quality.texel_consistency.cpu_checked_blocks = c->cpuCheckedBlocks();
+                quality.texel_consistency.extended_faces = sampler.extendedFaces();
+                quality.texel_consistency.exposure_corrections = c->exposureCorrections();
+                countConsistency(raster.pages[k].owner, raster.pages[k].width, page_texels.back(), c->blocks(k),
+                                 c->verdicts(k), sampler.consistencyFaces(), sampler.samplingCandidates(),
+                                 quality.texel_consistency);
+            }
         }
     }
-    sample_clock.done();
+    sample_clock->done();
 
     // ---- Colour adjustment: seams levelled in the sampled texels.
     if (options.seam_levelling) {

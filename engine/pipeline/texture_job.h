@@ -23,6 +23,7 @@
 #include "scene/scene.h"
 #include "selection/view_selection.h"
 #include "texturing/atlas_fill.h"
+#include "texturing/texel_consistency.h"
 #include "visibility/method_threshold.h"
 #include "visibility/visibility_method.h"
 
@@ -69,6 +70,12 @@ struct TextureJobOptions {
     //    colour offsets what it measures across seams is texel-scale content,
     //    and it paints that into the charts. Opt in with --seam-levelling.
     bool photo_consistency = true;
+    // The per-texel consistency test (texturing/texel_consistency.h): photo
+    // consistency per block of 4 x 4 atlas texels, so a foreign object over
+    // part of a large face is not painted onto it. Runs where
+    // photo_consistency does (off with it: --no-consistency turns both off).
+    bool texel_consistency = true;
+    TexelConsistencyOptions texel_consistency_options;
     bool exposure = true;
     bool mrf = true;
     bool seam_levelling = false;
@@ -133,6 +140,7 @@ struct QualityReport {
     double seam_length = 0;  // total length of the chart seams, mesh units (after charting)
     bool seam_levelling_run = false;
     SeamLevellingReport seam_levelling;
+    TexelConsistencyReport texel_consistency;
 };
 
 struct TextureJobReport {

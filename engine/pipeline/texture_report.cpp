@@ -91,6 +91,29 @@ std::string textureReportJson(const TextureJobReport& r) {
     j.key("faces_changed").value(u(q.mrf_faces_changed));
     j.key("chart_seam_length").value(q.seam_length);
     j.endObject();
+    const TexelConsistencyReport& tc = q.texel_consistency;
+    j.key("texel_consistency").beginObject();
+    j.key("run").value(tc.run);
+    j.key("owned_texels").value(tc.owned_texels);
+    j.key("checked_texels").value(tc.checked_texels);
+    j.key("unverified_texels").value(tc.unverified_texels);
+    j.key("disagreement_texels").value(tc.disagreement_texels);
+    j.key("disagreement_share").value(tc.owned_texels ? double(tc.disagreement_texels) / double(tc.owned_texels) : 0.0);
+    j.key("undecided_texels").value(tc.undecided_texels);
+    j.key("changed_texels").value(tc.changed_texels);
+    j.key("rejected_fallback_texels").value(tc.rejected_fallback_texels);
+    j.key("changed_per_photo").beginArray();
+    for (size_t p = 0; p < r.photos.size(); ++p)
+        j.value(p < tc.changed_per_photo.size() ? tc.changed_per_photo[p] : uint64_t{0});
+    j.endArray();
+    j.key("blocks").value(tc.blocks);
+    j.key("blocks_with_rejections").value(tc.blocks_with_rejections);
+    j.key("extended_faces").value(uint64_t{tc.extended_faces});
+    j.key("exposure_corrections").beginArray();
+    for (const glm::vec3& g : tc.exposure_corrections)
+        j.beginArray().value(double{g.x}).value(double{g.y}).value(double{g.z}).endArray();
+    j.endArray();
+    j.endObject();
     const SeamLevellingReport& sl = q.seam_levelling;
     j.key("seam_levelling").beginObject();
     j.key("run").value(q.seam_levelling_run);
@@ -146,6 +169,16 @@ std::string textureReportSummary(const TextureJobReport& r) {
                       "MRF energy %.1f -> %.1f, seams %zu -> %zu (chart seams %.4g mesh units long)\n",
                       q.rejected_pairs, q.exposure_rms_before, q.exposure_rms_after, q.energy_before, q.energy_after,
                       q.seams_before, q.seams_after, q.seam_length);
+        s += line;
+    }
+    if (q.texel_consistency.run) {
+        const TexelConsistencyReport& tc = q.texel_consistency;
+        const double owned = tc.owned_texels ? double(tc.owned_texels) : 1.0;
+        std::snprintf(line, sizeof line,
+                      "texel consistency: photos disagreed on %.1f%% of the texels; %llu texels took another photo "
+                      "(a foreign occluder in the better one), %llu seen by one photo only (unverified)\n",
+                      100.0 * double(tc.disagreement_texels) / owned, static_cast<unsigned long long>(tc.changed_texels),
+                      static_cast<unsigned long long>(tc.unverified_texels));
         s += line;
     }
     if (q.seam_levelling_run) {

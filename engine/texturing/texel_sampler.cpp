@@ -10,8 +10,11 @@
 
 #include "core/error.h"
 #include "spv/texel_compact_spv.h"
+#include "spv/texel_consistency_sample_spv.h"
 #include "spv/texel_sample_spv.h"
+#include "texel_consistency_shared.h"
 #include "texel_sample_shared.h"
+#include "texturing/photo_noise.h"
 #include "texturing/silhouette_map.h"
 #include "visibility/face_stats_cpu.h"
 #include "vk/barriers.h"
@@ -63,19 +66,27 @@ TexelFaceGpu faceMap(const FaceTexels& t, const glm::dvec3 p[3]) {
 // only reads texel buffers (vk/buffer_view.h says why), the rest storage
 // buffers. The compact pass reads the texel codes and the tile list, and
 // writes the work list the sample pass reads; the sample pass writes the
-// texels. A binding a pass does not use keeps the kind of its stub.
-std::vector<vk::BindingKind> texelBindings(bool compact) {
+// texels; the consistency evidence pass reads the tile list and writes the
+// evidence slots. A binding a pass does not use keeps the kind of its stub.
+enum class TexelPass { Compact, Sample, Evidence };
+
+std::vector<vk::BindingKind> texelBindings(TexelPass pass) {
     using enum vk::BindingKind;
     std::vector<vk::BindingKind> kinds(shader::kTexelBindingCount, StorageBuffer);
     kinds[shader::kTexelBindingParams] = UniformBuffer;
     for (uint32_t b : {shader::kTexelBindingOwner, shader::kTexelBindingRanks, shader::kTexelBindingKeys,
-                       shader::kTexelBindingPhoto})
+                       shader::kTexelBindingPhoto, shader::kTexelBindingVerdicts, shader::kTexelBindingReps,
+                       shader::kTexelBindingCheckRanks})
         kinds[b] = UniformTexelBuffer;
-    if (compact) {
+    if (pass == TexelPass::Compact) {
         kinds[shader::kTexelBindingTexels] = UniformTexelBuffer;
         kinds[shader::kTexelBindingTiles] = UniformTexelBuffer;
-    } else {
+    } else if (pass == TexelPass::Sample) {
         kinds[shader::kTexelBindingWork] = UniformTexelBuffer;
+        kinds[shader::kTexelBindingFaces] = UniformTexelBuffer;
+        kinds[shader::kTexelBindingSilhouette] = UniformTexelBuffer;
+    } else {
+        kinds[shader::kTexelBindingTiles] = UniformTexelBuffer;
         kinds[shader::kTexelBindingFaces] = UniformTexelBuffer;
         kinds[shader::kTexelBindingSilhouette] = UniformTexelBuffer;
     }
@@ -101,6 +112,9 @@ struct GpuTexelSampler::Impl {
         vk::Buffer owner, texels, tiles, accum;
         vk::BufferView owner_texels, texel_codes, tile_texels;  // texel-buffer views of owner, texels, tiles
         vk::DescriptorSet set, compact_set;
+        vk::DescriptorSet evidence_set;  // the consistency test's evidence pass (test on)
+        vk::Buffer evidence_blocks;      // its list of blocks for the current photo
+        vk::BufferView evidence_block_texels;
         // Per photo index, the tiles to sample.
         std::vector<std::vector<uint32_t>> tiles_of_photo;
     };
@@ -121,6 +135,19 @@ struct GpuTexelSampler::Impl {
     std::vector<std::array<glm::dvec3, 3>> face_points;
     vk::Buffer affine;
     void writeAffineMaps(const Camera& camera, const RasterView& view, const uint32_t* face_ranks);
+    // The per-texel consistency test (options.consistency.enabled): its
+    // evidence pass, and the blocks, evidence and verdicts.
+    std::optional<vk::ComputePipeline> evidence_pipeline;
+    std::unique_ptr<GpuTexelConsistency> consistency;
+    ConsistencyFaces consistency_faces;
+    void allocateTexels(Page& page);
+    void buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c,
+                        const TexelCandidates* extended = nullptr, const std::vector<uint8_t>* wide = nullptr);
+    // Per face, this photo's slot among its checked candidates (consistency test).
+    vk::Buffer check_ranks;
+    vk::BufferView check_rank_texels;
+    size_t extended_faces = 0;
+    void setUpConsistency(std::vector<ConsistencyBlocks> blocks);
     uint32_t photo_count = 0;
     bool host_memory = false;  // a CPU device: host-visible memory is what the shaders read anyway
     // Between beginPhoto and the next beginPhoto.
@@ -132,24 +159,29 @@ struct GpuTexelSampler::Impl {
         : ctx(context),
           candidates(std::move(c)),
           options(o),
-          pipeline(context, "texel_sample", texel_sample_spv, texelBindings(false), sizeof(TexelSamplePush)),
-          compact_pipeline(context, "texel_compact", texel_compact_spv, texelBindings(true),
+          pipeline(context, "texel_sample", texel_sample_spv, texelBindings(TexelPass::Sample),
+                   sizeof(TexelSamplePush)),
+          compact_pipeline(context, "texel_compact", texel_compact_spv, texelBindings(TexelPass::Compact),
                            sizeof(TexelSamplePush)),
           host_memory(context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 };
 
 namespace {
 // Per photo, the tiles (index ty * tiles_x + tx, increasing) of tile rows
-// [ty0, ty1) of a page whose owners have the photo among their candidates.
+// [ty0, ty1) of a page whose owners have the photo among their candidates:
+// `candidates`, or in a tile `wide` marks (when given), `extended`.
 std::vector<std::vector<uint32_t>> tileLists(const uint32_t* owner, int width, int height,
-                                             const TexelCandidates& candidates, uint32_t photo_count, uint32_t ty0,
-                                             uint32_t ty1) {
+                                             const TexelCandidates& base, uint32_t photo_count, uint32_t ty0,
+                                             uint32_t ty1, const TexelCandidates* extended = nullptr,
+                                             const std::vector<uint8_t>* wide = nullptr) {
     std::vector<std::vector<uint32_t>> lists(photo_count);
     std::vector<uint32_t> photos_here;
     const uint32_t tiles_x = tilesAcross(width);
     for (uint32_t ty = ty0; ty < ty1; ++ty) {
         for (uint32_t tx = 0; tx < tiles_x; ++tx) {
             photos_here.clear();
+            const TexelCandidates& candidates =
+                extended && (*wide)[size_t(ty) * tiles_x + tx] != 0 ? *extended : base;
             uint32_t last_owner = AtlasPageMap::kFree;
             const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(height));
             const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(width));
@@ -187,11 +219,24 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     if (options.silhouette_px > kMaxSilhouettePx)
         throw Error(cat("texel sampling: the silhouette guard reaches ", options.silhouette_px,
                         " pixels; expected at most ", kMaxSilhouettePx, " (or negative: off)"));
-    for (size_t p = 0; p < options.photo_gains.size(); ++p)
-        for (int c = 0; c < 3; ++c)
-            if (!(options.photo_gains[p][c] > 0.0f) || !std::isfinite(options.photo_gains[p][c]))
-                throw Error(cat("texel sampling: photo ", p, " has exposure gain ", options.photo_gains[p][c],
-                                " in channel ", c, "; expected a finite value > 0"));
+    for (const std::vector<glm::vec3>* gains : {&options.photo_gains, &options.evidence_gains})
+        for (size_t p = 0; p < gains->size(); ++p)
+            for (int c = 0; c < 3; ++c)
+                if (!((*gains)[p][c] > 0.0f) || !std::isfinite((*gains)[p][c]))
+                    throw Error(cat("texel sampling: photo ", p, " has exposure gain ", (*gains)[p][c], " in channel ",
+                                    c, "; expected a finite value > 0"));
+    if (options.consistency.enabled) {
+        if (!options.depth_test || options.affine)
+            throw Error("texel sampling: the consistency test needs the per-texel depth test and the rectified transfer");
+        if (options.chart_of_face.size() != mesh.faces.size())
+            throw Error(cat("texel sampling: the consistency test needs a chart for each of the ", mesh.faces.size(),
+                            " faces, got ", options.chart_of_face.size()));
+        consensusBase(options.consistency.base_tolerance);  // validates it
+        if (!(options.consistency.misregistration_px >= 0.0) || !(options.consistency.misregistration_px <= 16.0))
+            throw Error(cat("texel sampling: the misregistration allowance is ", options.consistency.misregistration_px,
+                            " pixels; expected 0 to 16"));
+    }
+    std::vector<ConsistencyBlocks> consistency_blocks;
     s.face_count = static_cast<uint32_t>(mesh.faces.size());
     if (raster.faces.size() != mesh.faces.size())
         throw Error(cat("texel sampler: the atlas raster has ", raster.faces.size(), " faces, the mesh ",
@@ -203,6 +248,17 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             throw Error(cat("texel sampler: face ", f, " has more than ", shader::kMaxCandidateRank + 1,
                             " candidate photos"));
     for (uint32_t p : candidates.photos) s.photo_count = std::max(s.photo_count, p + 1);
+    if (options.consistency.enabled) {
+        const TexelCandidates& checked = s.options.checked_candidates;
+        if (checked.offsets.size() != mesh.faces.size() + 1 || checked.offsets.back() != checked.photos.size())
+            throw Error(cat("texel sampler: expected checked candidate offsets for ", mesh.faces.size(), " faces"));
+        for (size_t f = 0; f < mesh.faces.size(); ++f)
+            if (checked.offsets[f + 1] < checked.offsets[f] ||
+                checked.offsets[f + 1] - checked.offsets[f] > shader::kMaxCandidateRank + 1)
+                throw Error(cat("texel sampler: face ", f, " has more than ", shader::kMaxCandidateRank + 1,
+                                " checked candidate photos"));
+        for (uint32_t p : checked.photos) s.photo_count = std::max(s.photo_count, p + 1);
+    }
 
     // Per-face maps, relative to the raster origin (the frame RasterView's
     // translation is expressed in).
@@ -235,6 +291,12 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
     s.ranks = vk::Buffer(s.ctx, std::max<size_t>(mesh.faces.size(), 1) * sizeof(uint32_t), kTexels,
                          vk::MemoryKind::HostVisible, "texel ranks");
     s.rank_texels = vk::BufferView(s.ctx, s.ranks, VK_FORMAT_R32_UINT, 0, s.ranks.size(), "texel ranks");
+    s.check_ranks = vk::Buffer(s.ctx, options.consistency.enabled ? s.ranks.size() : 4, kTexels,
+                               vk::MemoryKind::HostVisible, "texel check ranks");
+    std::memset(s.check_ranks.mapped(), 0xFF, s.check_ranks.size());
+    s.check_ranks.flush();
+    s.check_rank_texels =
+        vk::BufferView(s.ctx, s.check_ranks, VK_FORMAT_R32_UINT, 0, s.check_ranks.size(), "texel check ranks");
     s.params = vk::Buffer(s.ctx, sizeof(TexelPhotoParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                           vk::MemoryKind::HostVisible, "texel params");
 
@@ -285,38 +347,12 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             vk::upload(s.ctx, page.owner, map.owner.data(), bytes);
         }
 
-        // Which photos each tile needs: the union of its owners' candidates,
-        // tile rows split between two threads (their lists are concatenated
-        // in row order, so the result is one thread's).
-        const uint32_t tiles_y = tilesAcross(map.height);
-        const uint32_t mid = tiles_y / 2;
-        auto lower = std::async(std::launch::async, [&] {
-            return tileLists(owner, map.width, map.height, candidates, s.photo_count, mid, tiles_y);
-        });
-        page.tiles_of_photo = tileLists(owner, map.width, map.height, candidates, s.photo_count, 0, mid);
-        std::vector<std::vector<uint32_t>> rest = lower.get();
-        for (uint32_t p = 0; p < s.photo_count; ++p)
-            page.tiles_of_photo[p].insert(page.tiles_of_photo[p].end(), rest[p].begin(), rest[p].end());
-        size_t max_tiles = 1;
+        // The tiles each photo works on: with the consistency test, first
+        // those of its evidence (the checked candidates), the sampling ones
+        // once it is resolved (resolveConsistency).
+        s.buildTileLists(page, owner, options.consistency.enabled ? s.options.checked_candidates : candidates);
+        if (options.consistency.enabled) consistency_blocks.push_back(consistencyBlocks(owner, map.width, map.height));
         std::vector<uint32_t>().swap(map.owner);  // (already gone on a CPU device)
-        page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
-        page.texel_codes = vk::BufferView(s.ctx, page.texels, VK_FORMAT_R32_UINT, 0, bytes, "atlas texels");
-        const VkDeviceSize accum_bytes = options.blend ? largest : 16;
-        page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
-        if (s.host_memory) {
-            std::memset(page.texels.mapped(), 0, bytes);
-            page.texels.flush();
-            std::memset(page.accum.mapped(), 0, accum_bytes);
-            page.accum.flush();
-        } else {
-            vk::fill(s.ctx, page.texels, 0);
-            vk::fill(s.ctx, page.accum, 0);
-        }
-        for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
-        page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage | kTexels, vk::MemoryKind::HostVisible,
-                                "atlas tile list");
-        page.tile_texels =
-            vk::BufferView(s.ctx, page.tiles, VK_FORMAT_R32_UINT, 0, page.tiles.size(), "atlas tile list");
         // The band's keys, the photo and the silhouette map reach the sample
         // pass's set later (sampleBand, beginPhoto); the compact pass never
         // reads them and keeps stubs (texelBindings has each pass's kinds).
@@ -327,22 +363,109 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             set->bindTexelBuffer(shader::kTexelBindingRanks, s.rank_texels);
             set->bindUniformBuffer(shader::kTexelBindingParams, s.params);
             set->bindBuffer(shader::kTexelBindingAffine, s.affine);
-            set->bindBuffer(shader::kTexelBindingAccum, page.accum);
             set->bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
+            // The consistency test's bindings: stubs until its verdicts exist.
+            set->bindTexelBuffer(shader::kTexelBindingVerdicts, s.stub_texels);
+            set->bindTexelBuffer(shader::kTexelBindingReps, s.stub_texels);
+            set->bindTexelBuffer(shader::kTexelBindingCheckRanks, s.check_rank_texels);
+            set->bindBuffer(shader::kTexelBindingSlots, s.silhouette_stub);
         }
         page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.stub_texels);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.stub_texels);
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingTexels, page.texel_codes);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
         page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
         page.compact_set.bindBuffer(shader::kTexelBindingFaces, s.faces);
         page.compact_set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
-        page.set.bindBuffer(shader::kTexelBindingTexels, page.texels);
         page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
         page.set.bindTexelBuffer(shader::kTexelBindingWork, s.work_texels);
         page.set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
         page.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.stub_texels);
+        // Without the consistency test the texels exist from the start; with
+        // it they come once its evidence is resolved (resolveConsistency), so
+        // the evidence and the texels are never held at once.
+        if (!options.consistency.enabled) s.allocateTexels(page);
         s.pages.push_back(std::move(page));
+    }
+    if (options.consistency.enabled) s.setUpConsistency(std::move(consistency_blocks));
+}
+
+// Which photos each tile needs: the union of its owners' candidates, tile rows
+// split between two threads (their lists are concatenated in row order, so
+// the result is one thread's). (Re)makes the page's tile buffer to hold the
+// longest list; the descriptor sets are bound to it by the caller.
+void GpuTexelSampler::Impl::buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c,
+                                           const TexelCandidates* extended, const std::vector<uint8_t>* wide) {
+    Impl& s = *this;
+    const uint32_t tiles_y = tilesAcross(page.height);
+    const uint32_t mid = tiles_y / 2;
+    auto lower = std::async(std::launch::async, [&] {
+        return tileLists(owner, page.width, page.height, c, s.photo_count, mid, tiles_y, extended, wide);
+    });
+    page.tiles_of_photo = tileLists(owner, page.width, page.height, c, s.photo_count, 0, mid, extended, wide);
+    std::vector<std::vector<uint32_t>> rest = lower.get();
+    for (uint32_t p = 0; p < s.photo_count; ++p)
+        page.tiles_of_photo[p].insert(page.tiles_of_photo[p].end(), rest[p].begin(), rest[p].end());
+    size_t max_tiles = 1;
+    for (const auto& list : page.tiles_of_photo) max_tiles = std::max(max_tiles, list.size());
+    if (page.tiles.valid() && page.tiles.size() >= max_tiles * sizeof(uint32_t)) return;
+    page.tile_texels = vk::BufferView();
+    page.tiles = vk::Buffer(s.ctx, max_tiles * sizeof(uint32_t), kStorage | kTexels, vk::MemoryKind::HostVisible,
+                            "atlas tile list");
+    page.tile_texels = vk::BufferView(s.ctx, page.tiles, VK_FORMAT_R32_UINT, 0, page.tiles.size(), "atlas tile list");
+}
+
+void GpuTexelSampler::Impl::allocateTexels(Page& page) {
+    Impl& s = *this;
+    const VkDeviceSize bytes = VkDeviceSize(page.width) * VkDeviceSize(page.height) * sizeof(uint32_t);
+    const vk::MemoryKind kind = s.host_memory ? vk::MemoryKind::HostVisible : vk::MemoryKind::DeviceLocal;
+    const VkBufferUsageFlags usage =
+        kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    page.texels = vk::Buffer(s.ctx, bytes, usage, kind, "atlas texels");
+    page.texel_codes = vk::BufferView(s.ctx, page.texels, VK_FORMAT_R32_UINT, 0, bytes, "atlas texels");
+    const VkDeviceSize accum_bytes = s.options.blend ? bytes / kTexelBytes * kBlendBytesPerTexel : 16;
+    page.accum = vk::Buffer(s.ctx, accum_bytes, usage, kind, "atlas blend sums");
+    if (s.host_memory) {
+        std::memset(page.texels.mapped(), 0, bytes);
+        page.texels.flush();
+        std::memset(page.accum.mapped(), 0, accum_bytes);
+        page.accum.flush();
+    } else {
+        vk::fill(s.ctx, page.texels, 0);
+        vk::fill(s.ctx, page.accum, 0);
+    }
+    for (vk::DescriptorSet* set : {&page.set, &page.compact_set}) set->bindBuffer(shader::kTexelBindingAccum, page.accum);
+    page.set.bindBuffer(shader::kTexelBindingTexels, page.texels);
+    page.compact_set.bindTexelBuffer(shader::kTexelBindingTexels, page.texel_codes);
+}
+
+void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> blocks) {
+    Impl& s = *this;
+    s.consistency_faces = ConsistencyFaces{&s.options.checked_candidates, &s.options.chart_of_face};
+    s.consistency = std::make_unique<GpuTexelConsistency>(s.ctx, std::move(blocks), s.consistency_faces,
+                                                          s.options.consistency, s.photo_count);
+    s.evidence_pipeline.emplace(s.ctx, "texel_consistency_sample", texel_consistency_sample_spv,
+                                texelBindings(TexelPass::Evidence), sizeof(TexelSamplePush));
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        Page& page = s.pages[k];
+        page.evidence_set = vk::DescriptorSet(s.ctx, *s.evidence_pipeline);
+        vk::DescriptorSet& set = page.evidence_set;
+        set.bindTexelBuffer(shader::kTexelBindingOwner, page.owner_texels);
+        set.bindTexelBuffer(shader::kTexelBindingRanks, s.rank_texels);
+        set.bindUniformBuffer(shader::kTexelBindingParams, s.params);
+        set.bindBuffer(shader::kTexelBindingAffine, s.affine);
+        set.bindBuffer(shader::kTexelBindingAccum, s.silhouette_stub);
+        set.bindBuffer(shader::kTexelBindingTexels, s.silhouette_stub);
+        set.bindBuffer(shader::kTexelBindingWork, s.work);
+        set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
+        set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
+        set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
+        set.bindTexelBuffer(shader::kTexelBindingKeys, s.stub_texels);
+        set.bindTexelBuffer(shader::kTexelBindingPhoto, s.stub_texels);
+        set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.stub_texels);
+        set.bindTexelBuffer(shader::kTexelBindingVerdicts, s.stub_texels);
+        set.bindTexelBuffer(shader::kTexelBindingReps, s.consistency->repTexels(k));
+        set.bindTexelBuffer(shader::kTexelBindingCheckRanks, s.check_rank_texels);
+        set.bindBuffer(shader::kTexelBindingSlots, s.consistency->slots(k));
     }
 }
 
@@ -410,7 +533,10 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
         s.photo_texels = vk::BufferView();
         s.photo = vk::Buffer(s.ctx, bytes, kTexels, vk::MemoryKind::HostVisible, "texel photo");
         s.photo_texels = vk::BufferView(s.ctx, s.photo, VK_FORMAT_R32_UINT, 0, bytes, "texel photo");
-        for (Impl::Page& page : s.pages) page.set.bindTexelBuffer(shader::kTexelBindingPhoto, s.photo_texels);
+        for (Impl::Page& page : s.pages) {
+            page.set.bindTexelBuffer(shader::kTexelBindingPhoto, s.photo_texels);
+            if (s.consistency) page.evidence_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.photo_texels);
+        }
     }
     // No earlier dispatch is pending: every call here ends with submitAndWait.
     packPhotoRgba8(image, std::span<uint32_t>(reinterpret_cast<uint32_t*>(s.photo.mapped()),
@@ -427,6 +553,20 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
             }
     }
     s.ranks.flush();
+    if (s.consistency) {
+        const TexelCandidates& checked = s.options.checked_candidates;
+        auto* slots = reinterpret_cast<uint32_t*>(s.check_ranks.mapped());
+        for (uint32_t f = 0; f < s.face_count; ++f) {
+            slots[f] = shader::kNotCandidate;
+            const uint32_t n = std::min(checked.offsets[f + 1] - checked.offsets[f], shader::kConsistencySlots);
+            for (uint32_t i = 0; i < n; ++i)
+                if (checked.photos[checked.offsets[f] + i] == photo_index) {
+                    slots[f] = i;
+                    break;
+                }
+        }
+        s.check_ranks.flush();
+    }
     if (s.options.affine) s.writeAffineMaps(camera, view, ranks);
 
     const IdealFrame& f = view.frame;
@@ -444,8 +584,13 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     params.frame_height = static_cast<uint32_t>(f.height);
     params.depth_tolerance = static_cast<float>(s.options.depth_tolerance_px / (0.5 * (f.fx + f.fy)));
     params.near_plane = view.near_plane;
-    const glm::vec3 gain =
-        photo_index < s.options.photo_gains.size() ? s.options.photo_gains[photo_index] : glm::vec3(1.0f);
+    glm::vec3 gain = photo_index < s.options.photo_gains.size() ? s.options.photo_gains[photo_index] : glm::vec3(1.0f);
+    const bool evidence = s.consistency && !s.consistency->resolved();
+    if (evidence && photo_index < s.options.evidence_gains.size()) gain = s.options.evidence_gains[photo_index];
+    // The consistency test measures exposure again once it knows which
+    // blocks are foreign-occluded; the samples take that correction.
+    if (s.consistency && s.consistency->resolved() && photo_index < s.consistency->exposureCorrections().size())
+        gain *= s.consistency->exposureCorrections()[photo_index];
     params.gain = glm::vec4(gain, 1.0f);
     params.flags = (s.options.depth_test ? 0u : shader::kTexelFlagNoDepthTest) |
                    (s.options.affine ? shader::kTexelFlagAffine : 0u) |
@@ -453,6 +598,16 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
                    (s.options.blend ? shader::kTexelFlagBlend : 0u) |
                    (s.options.bicubic ? shader::kTexelFlagBicubic : 0u);
     params.silhouette_px = std::max(0, s.options.silhouette_px);
+    // The consistency evidence's tolerance: this photo's noise, the allowance.
+    const bool gathering = s.consistency && !s.consistency->resolved();
+    if (gathering) {
+        const double noise = estimatePhotoNoise(
+            std::span<const uint32_t>(reinterpret_cast<const uint32_t*>(s.photo.mapped()),
+                                      static_cast<size_t>(image.width) * static_cast<size_t>(image.height)),
+            image.width, image.height);
+        params.consistency = glm::vec4(float(noise), float(s.options.consistency.misregistration_px), 0.0f, 0.0f);
+    }
+    if (s.consistency && s.consistency->resolved()) params.flags |= shader::kTexelFlagConsistency;
     std::memcpy(s.params.mapped(), &params, sizeof(params));
     s.params.flush();
     s.current_photo = photo_index;
@@ -467,6 +622,8 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
     if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
         throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
                         " outside the ideal frame of ", s.frame_height, " rows"));
+    if (s.consistency && !s.consistency->resolved())
+        throw Error("texel sampling: sampleBand called before the consistency test was resolved");
     bool map_built = false;
     for (Impl::Page& page : s.pages)
         if (!page.owner.valid()) throw Error("texel sampling: sampleBand called after the owner maps were taken");
@@ -537,6 +694,146 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
     }
 }
 
+void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer) {
+    Impl& s = *m_impl;
+    if (!s.consistency) throw Error("texel sampling: gatherConsistency called with the consistency test off");
+    if (s.consistency->resolved()) throw Error("texel sampling: gatherConsistency called after resolveConsistency");
+    if (!s.photo_open) throw Error("texel sampling: gatherConsistency called without beginPhoto");
+    if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
+        throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
+                        " outside the ideal frame of ", s.frame_height, " rows"));
+    bool map_built = false;
+    for (Impl::Page& page : s.pages) {
+        if (s.current_photo >= page.tiles_of_photo.size()) continue;
+        const std::vector<uint32_t>& tiles = page.tiles_of_photo[s.current_photo];
+        if (tiles.empty()) continue;
+        const bool build_map = s.silhouette && !map_built;
+        if (build_map) {
+            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
+                                  static_cast<uint32_t>(s.options.silhouette_px));
+            for (Impl::Page& p : s.pages)
+                p.evidence_set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
+            map_built = true;
+        }
+        // The blocks whose representative face checks this photo.
+        const ConsistencyBlocks& blocks = s.consistency->blocks(static_cast<size_t>(&page - s.pages.data()));
+        const auto* slot_of_face = reinterpret_cast<const uint32_t*>(s.check_ranks.mapped());
+        std::vector<uint32_t> listed;
+        for (size_t b = 0; b < blocks.reps.size(); ++b) {
+            const uint32_t rep = blocks.reps[b];
+            if (rep != 0u && slot_of_face[(rep >> 4) - 1] < shader::kConsistencySlots) listed.push_back(uint32_t(b));
+        }
+        if (listed.empty()) continue;
+        const VkDeviceSize list_bytes = listed.size() * sizeof(uint32_t);
+        if (!page.evidence_blocks.valid() || page.evidence_blocks.size() < list_bytes) {
+            page.evidence_block_texels = vk::BufferView();
+            page.evidence_blocks = vk::Buffer(s.ctx, list_bytes, kTexels, vk::MemoryKind::HostVisible,
+                                              "consistency block list");
+            page.evidence_block_texels = vk::BufferView(s.ctx, page.evidence_blocks, VK_FORMAT_R32_UINT, 0, list_bytes,
+                                                        "consistency block list");
+            page.evidence_set.bindTexelBuffer(shader::kTexelBindingTiles, page.evidence_block_texels);
+        }
+        std::memcpy(page.evidence_blocks.mapped(), listed.data(), list_bytes);
+        page.evidence_blocks.flush(0, list_bytes);
+        const VkDeviceSize key_bytes = VkDeviceSize(band.height) * VkDeviceSize(s.frame_width) * sizeof(uint64_t);
+        page.evidence_set.bindTexelBuffer(shader::kTexelBindingKeys,
+                                          s.keys_view.view(s.ctx, keys, VK_FORMAT_R32G32_UINT, key_bytes, "texel keys"));
+        TexelSamplePush push{};
+        push.page_width = static_cast<uint32_t>(page.width);
+        push.page_height = static_cast<uint32_t>(page.height);
+        push.tiles_x = tilesAcross(page.width);
+        push.band_y0 = static_cast<uint32_t>(band.y0);
+        push.band_rows = static_cast<uint32_t>(band.height);
+        push.tile_offset = 0;
+        push.tile_count = static_cast<uint32_t>(listed.size());
+        const uint32_t groups = vk::groupCount(listed.size(), shader::kConsistencyGroupSize);
+        const uint32_t gx = std::min<uint32_t>(groups, 65535u), gy = (groups + gx - 1) / gx;
+        s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+            vk::allBeforeBarrier(cmd);
+            if (build_map) {
+                if (timer) timer->begin(cmd, "silhouette map");
+                s.silhouette->record(cmd, keys);
+                if (timer) timer->end(cmd, "silhouette map");
+            }
+            if (timer) timer->begin(cmd, "consistency evidence");
+            s.evidence_pipeline->bind(cmd, page.evidence_set);
+            s.evidence_pipeline->push(cmd, &push, sizeof(push));
+            s.evidence_pipeline->dispatch(cmd, gx, gy);
+            if (timer) timer->end(cmd, "consistency evidence");
+        });
+    }
+}
+
+void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
+    Impl& s = *m_impl;
+    if (!s.consistency) throw Error("texel sampling: resolveConsistency called with the consistency test off");
+    s.photo_open = false;  // the next photo's parameters say the verdicts exist
+    s.consistency->resolve(timer);
+    // A texel in a block that rejects a photo may take any of its face's
+    // checked candidates (after its own): those faces' candidates are
+    // extended, and the tiles holding such a block list the extra photos
+    // (elsewhere the extension adds no work).
+    std::vector<std::vector<uint32_t>> owners(s.pages.size());
+    std::vector<std::vector<uint8_t>> wide(s.pages.size());
+    std::vector<uint8_t> extend(s.face_count, 0);
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        Impl::Page& page = s.pages[k];
+        const size_t texels = static_cast<size_t>(page.width) * page.height;
+        const uint32_t* owner = nullptr;
+        if (s.host_memory) {
+            owner = reinterpret_cast<const uint32_t*>(page.owner.mapped());
+        } else {
+            owners[k] = vk::downloadVector<uint32_t>(s.ctx, page.owner, texels);
+            owner = owners[k].data();
+        }
+        const ConsistencyBlocks& blocks = s.consistency->blocks(k);
+        const BlockVerdicts& verdicts = s.consistency->verdicts(k);
+        const std::vector<uint8_t> faces =
+            facesWithRejections(owner, page.width, page.height, blocks, verdicts, s.face_count);
+        for (size_t f = 0; f < faces.size(); ++f) extend[f] |= faces[f];
+        const uint32_t tiles_x = tilesAcross(page.width), per_tile = kTile / shader::kConsistencyBlockSide;
+        wide[k].assign(size_t(tiles_x) * tilesAcross(page.height), 0);
+        for (size_t b = 0; b < verdicts.size(); ++b)
+            if (shader::verdictRejected(verdicts[b].y) != 0u)
+                wide[k][(b / blocks.blocks_x / per_tile) * tiles_x + (b % blocks.blocks_x) / per_tile] = 1;
+    }
+    TexelCandidates merged;
+    merged.offsets.reserve(s.candidates.offsets.size());
+    merged.offsets.push_back(0);
+    const TexelCandidates& checked = s.options.checked_candidates;
+    for (uint32_t f = 0; f < s.face_count; ++f) {
+        const auto own_begin = s.candidates.photos.begin() + s.candidates.offsets[f];
+        const auto own_end = s.candidates.photos.begin() + s.candidates.offsets[f + 1];
+        merged.photos.insert(merged.photos.end(), own_begin, own_end);
+        if (extend[f] != 0)
+            for (uint32_t i = checked.offsets[f]; i < checked.offsets[f + 1]; ++i) {
+                const uint32_t p = checked.photos[i];
+                if (merged.photos.size() - merged.offsets.back() >= kMaxTexelCandidates) break;
+                if (std::find(own_begin, own_end, p) == own_end) merged.photos.push_back(p);
+            }
+        s.extended_faces += merged.photos.size() - merged.offsets.back() > size_t(own_end - own_begin);
+        merged.offsets.push_back(static_cast<uint32_t>(merged.photos.size()));
+    }
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        Impl::Page& page = s.pages[k];
+        const uint32_t* owner =
+            s.host_memory ? reinterpret_cast<const uint32_t*>(page.owner.mapped()) : owners[k].data();
+        s.buildTileLists(page, owner, s.candidates, &merged, &wide[k]);
+        std::vector<uint32_t>().swap(owners[k]);
+        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
+        s.allocateTexels(page);
+        for (vk::DescriptorSet* set : {&page.set, &page.compact_set})
+            set->bindTexelBuffer(shader::kTexelBindingVerdicts, s.consistency->verdictTexels(k));
+    }
+    s.candidates = std::move(merged);
+}
+
+const GpuTexelConsistency* GpuTexelSampler::consistency() const { return m_impl->consistency.get(); }
+size_t GpuTexelSampler::extendedFaces() const { return m_impl->extended_faces; }
+const TexelCandidates& GpuTexelSampler::samplingCandidates() const { return m_impl->candidates; }
+const ConsistencyFaces& GpuTexelSampler::consistencyFaces() const { return m_impl->consistency_faces; }
+
 std::vector<uint32_t> GpuTexelSampler::takeOwner(size_t page) {
     Impl& s = *m_impl;
     if (page >= s.pages.size()) throw Error(cat("texel sampler: no atlas page ", page));
@@ -560,6 +857,7 @@ std::vector<uint32_t> GpuTexelSampler::downloadPage(size_t page) const {
     const Impl& s = *m_impl;
     if (page >= s.pages.size()) throw Error(cat("texel sampler: no atlas page ", page));
     const Impl::Page& p = s.pages[page];
+    if (!p.texels.valid()) throw Error("texel sampler: downloadPage called before the consistency test was resolved");
     const size_t texels = static_cast<size_t>(p.width) * p.height;
     std::vector<uint32_t> out, sums;
     if (!s.host_memory) {

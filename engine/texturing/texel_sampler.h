@@ -18,22 +18,14 @@
 #include "scene/camera.h"
 #include "scene/mesh.h"
 #include "scene/photo.h"
+#include "texturing/texel_candidates.h"
+#include "texturing/texel_consistency.h"
 #include "visibility/gpu_raster.h"
 #include "visibility/raster_input.h"
 #include "vk/context.h"
 #include "vk/timer.h"
 
 namespace vktex {
-
-// Candidates one face may have (ranks 0 .. 62 fit the alpha codes).
-inline constexpr uint32_t kMaxTexelCandidates = 63;
-
-// Per face, the photos that may texture it, best first (the chart photo
-// first): photos[offsets[f] .. offsets[f + 1]), at most kMaxTexelCandidates.
-struct TexelCandidates {
-    std::vector<uint32_t> offsets;
-    std::vector<uint32_t> photos;
-};
 
 struct TexelSamplerOptions {
     // Test each texel's point against the photo's visibility buffer (and fall
@@ -70,6 +62,23 @@ struct TexelSamplerOptions {
     // Per photo index, the exposure gain applied to its samples (colour
     // adjustment, selection/exposure_gains.h); photos beyond the list get 1.
     std::vector<glm::vec3> photo_gains;
+    // The per-texel consistency test (texturing/texel_consistency.h). When
+    // enabled, every photo is first streamed through gatherConsistency, then
+    // resolveConsistency decides, then the photos are sampled. It compares
+    // the photos of checked_candidates (per face every photo that sees it,
+    // best first, the chart photo first: the sampling candidates keep only
+    // the chart photo for a face it sees whole); a face with a texel where a
+    // photo was rejected then samples from all of them. chart_of_face (one
+    // chart per face, ChartSet::chart_of_face) keeps the test's neighbourhood
+    // steps inside a chart. Not with depth_test off or affine transfer.
+    TexelConsistencyOptions consistency;
+    TexelCandidates checked_candidates;
+    // Per photo index, the gain the test's evidence is compared at (empty:
+    // photo_gains). Without the exposure stage the photos are compared at
+    // the per-face test's measured exposure, so photos that only differ in
+    // exposure still agree, but sampled as they are.
+    std::vector<glm::vec3> evidence_gains;
+    std::vector<uint32_t> chart_of_face;
 };
 
 inline constexpr int kMaxSilhouettePx = 16;
@@ -96,13 +105,24 @@ public:
     GpuTexelSampler& operator=(const GpuTexelSampler&) = delete;
 
     // Whether any texel may take a sample from this photo (else skip it: no
-    // decode, no raster).
+    // decode, no raster). With the consistency test on, before
+    // resolveConsistency: whether the test needs its evidence.
     bool needsPhoto(uint32_t photo) const;
     // Uploads the photo (8-bit RGBA; alpha 0 = masked) and its parameters.
     void beginPhoto(uint32_t photo, const Photo& image, const Camera& camera, const RasterView& view);
     // Samples the texels whose point projects into this band of the photo's
     // visibility buffer (the rasterizer's current keys). Blocks until done.
+    // With the consistency test on, only after resolveConsistency.
     void sampleBand(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer = nullptr);
+    // The consistency test's first step for the photo begun last, one band at
+    // a time (as sampleBand); then, once every photo has been gathered,
+    // resolveConsistency runs the consensus and allocates the atlas texels.
+    // vktex::Error when the test is off, or out of order.
+    void gatherConsistency(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer = nullptr);
+    void resolveConsistency(vk::GpuTimer* timer = nullptr);
+    // The test's state (nullptr when off): its blocks, evidence and verdicts.
+    const GpuTexelConsistency* consistency() const;
+    const ConsistencyFaces& consistencyFaces() const;
     // Packed RGBA8 texels with alpha codes (texturing/atlas_fill.h).
     std::vector<uint32_t> downloadPage(size_t page) const;
     // Hands back the page's owner map as uploaded and frees the sampler's
@@ -111,8 +131,13 @@ public:
     // afterwards is a vktex::Error.
     std::vector<uint32_t> takeOwner(size_t page);
 
-    // Texel-tile work of a photo (for reports and benchmarks).
+    // Texel-tile work of a photo (for reports and benchmarks; as needsPhoto).
     uint64_t tilesOfPhoto(uint32_t photo) const;
+    // Faces whose sampling candidates the consistency test extended to
+    // their checked candidates (0 before resolveConsistency).
+    size_t extendedFaces() const;
+    // The sampling candidates as they stand (extended by resolveConsistency).
+    const TexelCandidates& samplingCandidates() const;
 
 private:
     struct Impl;

@@ -256,6 +256,11 @@ void writePly(const Mesh& mesh, const std::filesystem::path& file) {
 
 }  // namespace
 
+Pose lookAtPose(const glm::dvec3& centre, const glm::dvec3& target, double roll_deg) {
+    return lookAt(centre, target, roll_deg);
+}
+Camera syntheticCamera(uint32_t id, bool opencv_distortion) { return photoCamera(id, opencv_distortion); }
+
 glm::vec3 checkerAlbedo(const glm::dvec3& world) {
     const auto ix = cellIndex(world.x), iy = cellIndex(world.y), iz = cellIndex(world.z);
     // Two's-complement wrap of the indices is fine: only distinctness matters.

@@ -68,6 +68,13 @@ glm::vec3 checkerAlbedo(const glm::dvec3& world);
 // footprint to a boundary, where the colour is legitimately mixed.
 double checkerEdgeDistance(const glm::dvec3& world);
 
+// The builders' cameras: PINHOLE (or the OPENCV lens of wallWithColumnScene)
+// 320 x 240, fx = fy = 360, principal point at the centre; and a pose at
+// `centre` looking at `target`, image x horizontal (world Z up), rolled by
+// roll_deg about the viewing direction.
+Camera syntheticCamera(uint32_t id, bool opencv_distortion);
+Pose lookAtPose(const glm::dvec3& centre, const glm::dvec3& target, double roll_deg = 0.0);
+
 // --- wallWithColumnScene ----------------------------------------------------
 // Faces 0, 1: the wall, x in [-2, 2], z in [0, 3], plane y = 0, facing -Y (the
 //   cameras). Face 1 is wound the other way (inconsistent winding on purpose).

@@ -1,0 +1,555 @@
+// Per-texel photo consistency: block layout, the consensus on the device and
+// its CPU reference, the report (texel_consistency.h).
+#include "texturing/texel_consistency.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "atlas/atlas_raster.h"
+#include "core/error.h"
+#include "spv/texel_consensus_spv.h"
+#include "texel_consistency_shared.h"
+#include "texel_sample_shared.h"
+#include "vk/barriers.h"
+#include "vk/descriptor_set.h"
+#include "vk/pipeline.h"
+
+namespace vktex {
+namespace {
+
+constexpr uint32_t kSide = shader::kConsistencyBlockSide;
+constexpr uint32_t kSlots = shader::kConsistencySlots;
+constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+
+// The block's texel positions (y * side + x), nearest the block centre first
+// (ties: row, then column).
+std::array<uint32_t, kSide * kSide> representativeOrder() {
+    std::array<uint32_t, kSide * kSide> order{};
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    const auto d2 = [](uint32_t i) {
+        const int x = 2 * int(i % kSide) + 1 - int(kSide), y = 2 * int(i / kSide) + 1 - int(kSide);
+        return x * x + y * y;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return d2(a) < d2(b); });
+    return order;
+}
+
+// ---- CPU reference of texel_consensus.comp (the same steps, the same integers).
+struct CpuConsensus {
+    const std::vector<uint32_t>& slots;
+    const ConsistencyBlocks& blocks;
+    const ConsistencyFaces& faces;
+    int base;
+
+    static uint32_t faceOf(uint32_t rep) { return (rep >> 4) - 1; }
+
+    shader::BlockSamples decode(size_t block) const {
+        const std::vector<uint32_t>& table = consistencyLogTable();
+        shader::BlockSamples s{};
+        for (uint32_t i = 0; i < kSlots; ++i) {
+            const uint32_t w = slots[block * kSlots + i];
+            s.r[i] = int(table[w & 255u]);
+            s.g[i] = int(table[(w >> 8) & 255u]);
+            s.b[i] = int(table[(w >> 16) & 255u]);
+            s.tau[i] = int((w >> 24) & shader::kTauMax) * shader::kTauStep;
+            if ((w & shader::kSlotPresent) != 0u) {
+                s.present |= 1u << i;
+                ++s.count;
+            }
+        }
+        return s;
+    }
+    uint32_t slotOfPhoto(uint32_t face, uint32_t p) const {
+        const uint32_t first = faces.checked->offsets[face];
+        const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
+        for (uint32_t i = 0; i < n; ++i)
+            if (faces.checked->photos[first + i] == p) return i;
+        return kSlots;
+    }
+    uint32_t chartOf(uint32_t face) const { return (*faces.chart_of_face)[face]; }
+    bool neighbourRejects(const std::vector<glm::uvec4>& in, int x, int y, uint32_t chart, uint32_t p) const {
+        if (x < 0 || y < 0 || x >= int(blocks.blocks_x) || y >= int(blocks.blocks_y)) return false;
+        const glm::uvec4& n = in[size_t(y) * blocks.blocks_x + size_t(x)];
+        if (n.x == 0u || shader::verdictRejected(n.y) == 0u || chartOf(faceOf(n.x)) != chart) return false;
+        const uint32_t slot = slotOfPhoto(faceOf(n.x), p);
+        return slot < kSlots && ((shader::verdictRejected(n.y) >> slot) & 1u) != 0u;
+    }
+    bool anyNeighbourRejects(const std::vector<glm::uvec4>& in, int bx, int by, uint32_t chart, uint32_t p) const {
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if ((dx != 0 || dy != 0) && neighbourRejects(in, bx + dx, by + dy, chart, p)) return true;
+        return false;
+    }
+
+    std::vector<glm::uvec4> vote() const {
+        std::vector<glm::uvec4> out(blocks.reps.size(), glm::uvec4(0u));
+        for (size_t b = 0; b < blocks.reps.size(); ++b) {
+            if (blocks.reps[b] == 0u) continue;
+            const shader::BlockSamples s = decode(b);
+            const shader::BlockVote v = shader::voteBlock(s, base);
+            out[b] = glm::uvec4(blocks.reps[b], shader::makeVerdict(v.rejected, v.status, s.count),
+                                shader::pack16(v.mode_r, v.mode_g), uint32_t(v.mode_b));
+        }
+        return out;
+    }
+
+    std::vector<glm::uvec4> step(const std::vector<glm::uvec4>& in, uint32_t which) const {
+        std::vector<glm::uvec4> out = in;
+        const int reach = shader::kPairReachBlocks;
+        for (size_t b = 0; b < in.size(); ++b) {
+            glm::uvec4 state = in[b];
+            if (state.x == 0u) continue;
+            const int bx = int(b % blocks.blocks_x), by = int(b / blocks.blocks_x);
+            const uint32_t face = faceOf(state.x), chart = chartOf(face);
+            uint32_t rejected = shader::verdictRejected(state.y);
+            if (which == shader::kConsensusStepPair) {
+                if (shader::verdictStatus(state.y) != shader::kBlockPair) continue;
+                int sr = 0, sg = 0, sb = 0, n = 0;
+                for (int dy = -reach; dy <= reach; ++dy)
+                    for (int dx = -reach; dx <= reach; ++dx) {
+                        const int x = bx + dx, y = by + dy;
+                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= int(blocks.blocks_x) ||
+                            y >= int(blocks.blocks_y))
+                            continue;
+                        const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
+                        if (o.x == 0u || !shader::verifiedBlock(o.y) || chartOf(faceOf(o.x)) != chart) continue;
+                        sr += shader::packedLow16(o.z);
+                        sg += shader::packedHigh16(o.z);
+                        sb += shader::packedLow16(o.w);
+                        ++n;
+                    }
+                if (n > 0) rejected = shader::pairRejection(decode(b), sr / n, sg / n, sb / n);
+            } else if (which == shader::kConsensusStepSpeck) {
+                for (uint32_t slot = 0; slot < kSlots; ++slot) {
+                    if (((rejected >> slot) & 1u) == 0u) continue;
+                    const uint32_t p = faces.checked->photos[faces.checked->offsets[face] + slot];
+                    if (!anyNeighbourRejects(in, bx, by, chart, p)) rejected &= ~(1u << slot);
+                }
+            } else {
+                const uint32_t first = faces.checked->offsets[face];
+                const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
+                uint32_t grown = rejected;
+                for (uint32_t slot = 0; slot < n; ++slot)
+                    if (((rejected >> slot) & 1u) == 0u && anyNeighbourRejects(in, bx, by, chart, faces.checked->photos[first + slot]))
+                        grown |= 1u << slot;
+                if ((decode(b).present & ~grown) != 0u) rejected = grown;
+            }
+            state.y = shader::makeVerdict(rejected, shader::verdictStatus(state.y), shader::verdictSamples(state.y));
+            out[b] = state;
+        }
+        return out;
+    }
+};
+
+void checkFaces(const ConsistencyFaces& faces) {
+    if (!faces.checked || !faces.chart_of_face || faces.checked->offsets.empty() ||
+        faces.chart_of_face->size() + 1 != faces.checked->offsets.size() ||
+        faces.checked->offsets.back() != faces.checked->photos.size())
+        throw Error("texel consistency: expected candidate offsets and a chart for every face");
+}
+
+}  // namespace
+
+ConsistencyBlocks consistencyBlocks(const uint32_t* owner, int width, int height) {
+    static const std::array<uint32_t, kSide * kSide> order = representativeOrder();
+    ConsistencyBlocks out;
+    out.blocks_x = (static_cast<uint32_t>(width) + kSide - 1) / kSide;
+    out.blocks_y = (static_cast<uint32_t>(height) + kSide - 1) / kSide;
+    out.reps.assign(size_t(out.blocks_x) * out.blocks_y, 0u);
+    for (uint32_t by = 0; by < out.blocks_y; ++by)
+        for (uint32_t bx = 0; bx < out.blocks_x; ++bx)
+            for (uint32_t i : order) {
+                const uint32_t x = bx * kSide + i % kSide, y = by * kSide + i / kSide;
+                if (x >= uint32_t(width) || y >= uint32_t(height)) continue;
+                const uint32_t own = owner[size_t(y) * size_t(width) + x];
+                if (own == AtlasPageMap::kFree) continue;
+                if (own >= (1u << 28))
+                    throw Error(cat("texel consistency: face ", own - 1, " does not fit the block layout (at most ",
+                                    (1u << 28) - 1, " faces)"));
+                out.reps[size_t(by) * out.blocks_x + bx] = (own << 4) | i;
+                break;
+            }
+    return out;
+}
+
+const std::vector<uint32_t>& consistencyLogTable() {
+    static const std::vector<uint32_t> table = [] {
+        std::vector<uint32_t> t(256);
+        const double dark = shader::kLogDarkOffset;
+        for (int c = 0; c < 256; ++c)
+            t[size_t(c)] = static_cast<uint32_t>(std::lround(shader::kLogScale * std::log((c + dark) / dark)));
+        return t;
+    }();
+    return table;
+}
+
+int consensusBase(double base_tolerance) {
+    if (!(base_tolerance > 0.0) || !(base_tolerance <= 4.0))
+        throw Error(cat("texel consistency: the base tolerance is ", base_tolerance,
+                        "; expected a log-RGB distance in (0, 4] (default 0.3)"));
+    return static_cast<int>(std::lround(base_tolerance * shader::kLogScale));
+}
+
+BlockVerdicts resolveConsistencyCpu(const std::vector<uint32_t>& slots, const ConsistencyBlocks& blocks,
+                                    const ConsistencyFaces& faces, int base) {
+    checkFaces(faces);
+    if (slots.size() != blocks.reps.size() * kSlots)
+        throw Error(cat("texel consistency: expected ", blocks.reps.size() * kSlots, " evidence slots, got ",
+                        slots.size()));
+    const CpuConsensus c{slots, blocks, faces, base};
+    std::vector<glm::uvec4> a = c.vote();
+    std::vector<glm::uvec4> b = c.step(a, shader::kConsensusStepPair);
+    a = c.step(b, shader::kConsensusStepSpeck);
+    b = c.step(a, shader::kConsensusStepGrow);
+    BlockVerdicts out(b.size());
+    for (size_t i = 0; i < b.size(); ++i) out[i] = glm::uvec2(b[i].x, b[i].y);
+    return out;
+}
+
+std::vector<glm::vec3> exposureFromEvidence(const std::vector<const std::vector<uint32_t>*>& slots,
+                                            const std::vector<const BlockVerdicts*>& verdicts,
+                                            const ConsistencyFaces& faces, size_t photo_count) {
+    checkFaces(faces);
+    if (slots.size() != verdicts.size()) throw Error("texel consistency exposure: one evidence and verdict list per page");
+    // Residuals in log units, [-kRange, kRange] in bins of one unit (1/256:
+    // 0.4 %); beyond it (a factor 2.7) the end bins take them (outliers do
+    // not move a median).
+    constexpr int kRange = 256;
+    constexpr int kBins = 2 * kRange + 1;
+    std::vector<uint32_t> histogram(photo_count * 3 * kBins, 0);
+    std::vector<uint64_t> count(photo_count, 0);
+    const std::vector<uint32_t>& table = consistencyLogTable();
+    for (size_t k = 0; k < slots.size(); ++k) {
+        const std::vector<uint32_t>& page_slots = *slots[k];
+        const BlockVerdicts& page_verdicts = *verdicts[k];
+        if (page_slots.size() != page_verdicts.size() * kSlots)
+            throw Error(cat("texel consistency exposure: page ", k, " has ", page_slots.size(), " evidence slots for ",
+                            page_verdicts.size(), " blocks"));
+        for (size_t b = 0; b < page_verdicts.size(); ++b) {
+            const glm::uvec2 v = page_verdicts[b];
+            const uint32_t status = shader::verdictStatus(v.y);
+            if (v.x == 0u || (status != shader::kBlockAgree && status != shader::kBlockConsensus)) continue;
+            const uint32_t face = (v.x >> 4) - 1;
+            const uint32_t first = faces.checked->offsets[face];
+            const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
+            int sum[3] = {0, 0, 0}, l[kSlots][3] = {};
+            uint32_t agreeing = 0;
+            for (uint32_t i = 0; i < n; ++i) {
+                const uint32_t w = page_slots[b * kSlots + i];
+                if ((w & shader::kSlotPresent) == 0u || ((shader::verdictRejected(v.y) >> i) & 1u) != 0u) continue;
+                for (int c = 0; c < 3; ++c) {
+                    l[i][c] = int(table[(w >> (8 * c)) & 255u]);
+                    sum[c] += l[i][c];
+                }
+                agreeing |= 1u << i;
+            }
+            const int others = std::popcount(agreeing) - 1;
+            if (others < 2) continue;
+            for (uint32_t i = 0; i < n; ++i) {
+                if (((agreeing >> i) & 1u) == 0u) continue;
+                const uint32_t p = faces.checked->photos[first + i];
+                if (p >= photo_count) continue;
+                for (int c = 0; c < 3; ++c) {
+                    // l - mean of the others, in log units (rounded towards zero).
+                    const int residual = (others * l[i][c] - (sum[c] - l[i][c])) / others;
+                    ++histogram[(size_t(p) * 3 + size_t(c)) * kBins + size_t(std::clamp(residual, -kRange, kRange) + kRange)];
+                }
+                ++count[p];
+            }
+        }
+    }
+    std::vector<glm::vec3> out(photo_count, glm::vec3(1.0f));
+    for (size_t p = 0; p < photo_count; ++p) {
+        if (count[p] < kMinExposureBlocks) continue;
+        for (int c = 0; c < 3; ++c) {
+            const uint32_t* bins = &histogram[(p * 3 + size_t(c)) * kBins];
+            const uint64_t rank = (count[p] + 1) / 2;
+            uint64_t seen = 0;
+            int bin = 0;
+            while (bin + 1 < kBins && (seen += bins[bin]) < rank) ++bin;
+            const double median = double(bin - kRange) / shader::kLogScale;
+            out[p][c] = static_cast<float>(std::clamp(std::exp(-median), 0.5, 2.0));
+        }
+    }
+    return out;
+}
+
+// ---- The device side.
+
+struct GpuTexelConsistency::Impl {
+    vk::Context& ctx;
+    ConsistencyFaces faces;
+    int base = 0;
+    vk::ComputePipeline pipeline;
+    vk::Buffer log_table, charts, offsets, photos;
+    vk::BufferView log_texels, chart_texels, offset_texels, photo_texels;
+    struct Page {
+        ConsistencyBlocks blocks;
+        vk::Buffer reps, slots, verdicts;
+        vk::BufferView rep_texels, slot_texels, verdict_texels;
+        BlockVerdicts host_verdicts;
+    };
+    std::vector<Page> pages;
+    bool resolved = false;
+    bool cpu_check = false;
+    bool correct_exposure = true;
+    uint64_t cpu_checked = 0;
+    size_t photo_count = 0;
+    std::vector<glm::vec3> corrections;
+
+    Impl(vk::Context& context, const ConsistencyFaces& f, const TexelConsistencyOptions& options)
+        : ctx(context),
+          faces(f),
+          base(consensusBase(options.base_tolerance)),
+          pipeline(context, "texel_consensus", texel_consensus_spv, bindingKinds(),
+                   sizeof(shader::TexelConsensusPush)),
+          cpu_check(options.cpu_check),
+          correct_exposure(options.correct_exposure) {}
+
+    static std::vector<vk::BindingKind> bindingKinds() {
+        std::vector<vk::BindingKind> kinds(shader::kConsensusBindingCount, vk::BindingKind::UniformTexelBuffer);
+        kinds[shader::kConsensusBindingStateOut] = vk::BindingKind::StorageBuffer;
+        return kinds;
+    }
+    // A host-visible texel buffer holding `values` (uint32).
+    void texelArray(const std::vector<uint32_t>& values, vk::Buffer& buffer, vk::BufferView& view, const char* name) {
+        const VkDeviceSize bytes = std::max<size_t>(values.size(), 1) * sizeof(uint32_t);
+        buffer = vk::Buffer(ctx, bytes, kTexels, vk::MemoryKind::HostVisible, name);
+        std::memset(buffer.mapped(), 0, bytes);
+        if (!values.empty()) std::memcpy(buffer.mapped(), values.data(), values.size() * sizeof(uint32_t));
+        buffer.flush();
+        view = vk::BufferView(ctx, buffer, VK_FORMAT_R32_UINT, 0, bytes, name);
+    }
+};
+
+GpuTexelConsistency::GpuTexelConsistency(vk::Context& context, std::vector<ConsistencyBlocks> pages,
+                                         const ConsistencyFaces& faces, const TexelConsistencyOptions& options,
+                                         size_t photo_count)
+    : m_impl(std::make_unique<Impl>(context, faces, options)) {
+    checkFaces(faces);
+    Impl& s = *m_impl;
+    s.photo_count = photo_count;
+    s.texelArray(consistencyLogTable(), s.log_table, s.log_texels, "consistency log table");
+    s.texelArray(*faces.chart_of_face, s.charts, s.chart_texels, "consistency charts");
+    s.texelArray(faces.checked->offsets, s.offsets, s.offset_texels, "consistency candidate offsets");
+    s.texelArray(faces.checked->photos, s.photos, s.photo_texels, "consistency candidate photos");
+    for (ConsistencyBlocks& blocks : pages) {
+        Impl::Page page;
+        page.blocks = std::move(blocks);
+        s.texelArray(page.blocks.reps, page.reps, page.rep_texels, "consistency representatives");
+        const VkDeviceSize slot_bytes = std::max<size_t>(page.blocks.reps.size(), 1) * kSlots * sizeof(uint32_t);
+        page.slots = vk::Buffer(s.ctx, slot_bytes, kStorage | kTexels, vk::MemoryKind::HostVisible,
+                                "consistency evidence");
+        std::memset(page.slots.mapped(), 0, slot_bytes);
+        page.slots.flush();
+        page.slot_texels = vk::BufferView(s.ctx, page.slots, VK_FORMAT_R32_UINT, 0, slot_bytes, "consistency evidence");
+        s.pages.push_back(std::move(page));
+    }
+}
+
+GpuTexelConsistency::~GpuTexelConsistency() = default;
+
+size_t GpuTexelConsistency::pageCount() const { return m_impl->pages.size(); }
+const ConsistencyBlocks& GpuTexelConsistency::blocks(size_t page) const { return m_impl->pages.at(page).blocks; }
+const vk::Buffer& GpuTexelConsistency::slots(size_t page) const { return m_impl->pages.at(page).slots; }
+const vk::BufferView& GpuTexelConsistency::repTexels(size_t page) const { return m_impl->pages.at(page).rep_texels; }
+bool GpuTexelConsistency::resolved() const { return m_impl->resolved; }
+uint64_t GpuTexelConsistency::cpuCheckedBlocks() const { return m_impl->cpu_checked; }
+
+std::vector<uint32_t> GpuTexelConsistency::downloadSlots(size_t page) const {
+    const Impl& s = *m_impl;
+    const Impl::Page& p = s.pages.at(page);
+    if (!p.slots.valid()) throw Error("texel consistency: the evidence is gone once resolved");
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+    p.slots.invalidate();
+    const auto* src = reinterpret_cast<const uint32_t*>(p.slots.mapped());
+    return std::vector<uint32_t>(src, src + p.blocks.reps.size() * kSlots);
+}
+
+void GpuTexelConsistency::resolve(vk::GpuTimer* timer) {
+    Impl& s = *m_impl;
+    if (s.resolved) throw Error("texel consistency: already resolved");
+    // Exposure is measured on every page's evidence at once: one page's
+    // evidence is kept (host copy) until the next is resolved, and the
+    // histograms are merged.
+    std::vector<std::vector<uint32_t>> evidence_kept(s.pages.size());
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        Impl::Page& page = s.pages[k];
+        const size_t blocks = page.blocks.reps.size();
+        evidence_kept[k] = downloadSlots(k);
+        const std::vector<uint32_t>& evidence = evidence_kept[k];
+        const VkDeviceSize state_bytes = std::max<size_t>(blocks, 1) * sizeof(glm::uvec4);
+        vk::Buffer state[2];
+        vk::BufferView state_texels[2];
+        for (int i = 0; i < 2; ++i) {
+            state[i] = vk::Buffer(s.ctx, state_bytes, kStorage | kTexels, vk::MemoryKind::HostVisible,
+                                  "consistency block states");
+            state_texels[i] =
+                vk::BufferView(s.ctx, state[i], VK_FORMAT_R32G32B32A32_UINT, 0, state_bytes, "consistency block states");
+        }
+        // sets[i] reads state i and writes state 1 - i.
+        vk::DescriptorSet sets[2] = {vk::DescriptorSet(s.ctx, s.pipeline), vk::DescriptorSet(s.ctx, s.pipeline)};
+        for (int i = 0; i < 2; ++i) {
+            sets[i].bindTexelBuffer(shader::kConsensusBindingSlots, page.slot_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingReps, page.rep_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingLog, s.log_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingCharts, s.chart_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingOffsets, s.offset_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingPhotos, s.photo_texels);
+            sets[i].bindTexelBuffer(shader::kConsensusBindingStateIn, state_texels[i]);
+            sets[i].bindBuffer(shader::kConsensusBindingStateOut, state[1 - i]);
+        }
+        shader::TexelConsensusPush push{};
+        push.blocks_x = page.blocks.blocks_x;
+        push.blocks_y = page.blocks.blocks_y;
+        push.base = s.base;
+        const uint32_t groups = vk::groupCount(std::max<size_t>(blocks, 1), shader::kConsistencyGroupSize);
+        const uint32_t gx = std::min<uint32_t>(groups, 65535u), gy = (groups + gx - 1) / gx;
+        // Vote: state 1 (reads nothing of state 0); pair: 1 -> 0; speck: 0 -> 1; grow: 1 -> 0.
+        const std::pair<uint32_t, int> steps[] = {{shader::kConsensusStepVote, 0},
+                                                  {shader::kConsensusStepPair, 1},
+                                                  {shader::kConsensusStepSpeck, 0},
+                                                  {shader::kConsensusStepGrow, 1}};
+        s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+            vk::allBeforeBarrier(cmd);
+            if (timer) timer->begin(cmd, "texel consensus");
+            for (const auto& [step, set] : steps) {
+                push.step = step;
+                s.pipeline.bind(cmd, sets[set]);
+                s.pipeline.push(cmd, push);
+                s.pipeline.dispatch(cmd, gx, gy);
+                vk::allBeforeBarrier(cmd);
+            }
+            if (timer) timer->end(cmd, "texel consensus");
+            vk::deviceToHostBarrier(cmd);
+        });
+        state[0].invalidate();
+        const auto* final_state = reinterpret_cast<const glm::uvec4*>(state[0].mapped());
+        page.host_verdicts.resize(blocks);
+        for (size_t b = 0; b < blocks; ++b) page.host_verdicts[b] = glm::uvec2(final_state[b].x, final_state[b].y);
+        if (s.cpu_check) {
+            const BlockVerdicts cpu = resolveConsistencyCpu(evidence, page.blocks, s.faces, s.base);
+            for (size_t b = 0; b < blocks; ++b)
+                if (cpu[b] != page.host_verdicts[b])
+                    throw Error(cat("texel consistency: page ", k, " block ", b, " (", b % page.blocks.blocks_x, ", ",
+                                    b / page.blocks.blocks_x, "): the device's verdict (", page.host_verdicts[b].x, ", ",
+                                    page.host_verdicts[b].y, ") differs from the CPU reference's (", cpu[b].x, ", ",
+                                    cpu[b].y, ")"));
+            s.cpu_checked += blocks;
+        }
+        page.slot_texels = vk::BufferView();
+        page.slots = vk::Buffer();
+        const VkDeviceSize verdict_bytes = std::max<size_t>(blocks, 1) * sizeof(glm::uvec2);
+        page.verdicts = vk::Buffer(s.ctx, verdict_bytes, kTexels, vk::MemoryKind::HostVisible, "consistency verdicts");
+        std::memset(page.verdicts.mapped(), 0, verdict_bytes);
+        if (blocks > 0) std::memcpy(page.verdicts.mapped(), page.host_verdicts.data(), blocks * sizeof(glm::uvec2));
+        page.verdicts.flush();
+        page.verdict_texels =
+            vk::BufferView(s.ctx, page.verdicts, VK_FORMAT_R32G32_UINT, 0, verdict_bytes, "consistency verdicts");
+    }
+    std::vector<const std::vector<uint32_t>*> slot_pages;
+    std::vector<const BlockVerdicts*> verdict_pages;
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        slot_pages.push_back(&evidence_kept[k]);
+        verdict_pages.push_back(&s.pages[k].host_verdicts);
+    }
+    s.corrections = s.correct_exposure ? exposureFromEvidence(slot_pages, verdict_pages, s.faces, s.photo_count)
+                                       : std::vector<glm::vec3>(s.photo_count, glm::vec3(1.0f));
+    s.resolved = true;
+}
+
+const std::vector<glm::vec3>& GpuTexelConsistency::exposureCorrections() const {
+    if (!m_impl->resolved) throw Error("texel consistency: exposure asked for before resolve()");
+    return m_impl->corrections;
+}
+
+const BlockVerdicts& GpuTexelConsistency::verdicts(size_t page) const {
+    if (!m_impl->resolved) throw Error("texel consistency: verdicts asked for before resolve()");
+    return m_impl->pages.at(page).host_verdicts;
+}
+
+const vk::BufferView& GpuTexelConsistency::verdictTexels(size_t page) const {
+    if (!m_impl->resolved) throw Error("texel consistency: verdicts asked for before resolve()");
+    return m_impl->pages.at(page).verdict_texels;
+}
+
+// ---- The report.
+
+void countConsistency(const std::vector<uint32_t>& owner, int width, const std::vector<uint32_t>& texels,
+                      const ConsistencyBlocks& blocks, const BlockVerdicts& verdicts, const ConsistencyFaces& faces,
+                      const TexelCandidates& sampled, TexelConsistencyReport& report) {
+    checkFaces(faces);
+    if (owner.size() != texels.size() || verdicts.size() != blocks.reps.size() || width <= 0)
+        throw Error("texel consistency report: the owner map, texels and verdicts do not match");
+    const std::vector<uint32_t>& offsets = faces.checked->offsets;
+    const std::vector<uint32_t>& photos = faces.checked->photos;
+    report.run = true;
+    const size_t height = owner.size() / size_t(width);
+    for (size_t b = 0; b < verdicts.size(); ++b) {
+        const glm::uvec2 v = verdicts[b];
+        ++report.blocks;
+        const uint32_t status = shader::verdictStatus(v.y), rejected = shader::verdictRejected(v.y);
+        if (rejected != 0u) ++report.blocks_with_rejections;
+        const size_t bx = b % blocks.blocks_x, by = b / blocks.blocks_x;
+        const uint32_t rep_face = v.x == 0u ? 0u : (v.x >> 4) - 1;
+        for (size_t y = by * kSide; y < std::min(height, (by + 1) * kSide); ++y)
+            for (size_t x = bx * kSide; x < std::min(size_t(width), (bx + 1) * kSide); ++x) {
+                const size_t i = y * size_t(width) + x;
+                if (owner[i] == AtlasPageMap::kFree) continue;
+                ++report.owned_texels;
+                if (v.x == 0u) continue;
+                if (status == shader::kBlockUnverified) ++report.unverified_texels;
+                if (shader::verdictSamples(v.y) >= 2u) ++report.checked_texels;
+                if (status == shader::kBlockConsensus || status == shader::kBlockPair || status == shader::kBlockSplit)
+                    ++report.disagreement_texels;
+                if (status == shader::kBlockSplit || (status == shader::kBlockPair && rejected == 0u))
+                    ++report.undecided_texels;
+                if (rejected == 0u) continue;
+                const uint32_t code = texels[i] >> 24;
+                if (code <= shader::kTexelUnsampled) continue;
+                const uint32_t face = owner[i] - 1;
+                uint32_t rank = 0;
+                if (code > shader::kTexelLenientBase) rank = shader::kTexelStrictBase - code;
+                else if (code > shader::kTexelRejectedBase) rank = shader::kTexelLenientBase - code;
+                else rank = shader::kTexelRejectedBase - code;
+                if (code <= shader::kTexelRejectedBase) ++report.rejected_fallback_texels;
+                // Every photo of this face that the block rejects and that ranks
+                // before the texel's own: each lost the texel to the test.
+                bool changed = false;
+                for (uint32_t r = 0; r < rank && sampled.offsets[face] + r < sampled.offsets[face + 1]; ++r) {
+                    const uint32_t p = sampled.photos[sampled.offsets[face] + r];
+                    const uint32_t first = offsets[rep_face];
+                    const uint32_t n = std::min(offsets[rep_face + 1] - first, kSlots);
+                    bool lost = false;
+                    for (uint32_t k = 0; k < n && !lost; ++k)
+                        lost = photos[first + k] == p && ((rejected >> k) & 1u) != 0u;
+                    if (!lost) continue;
+                    changed = true;
+                    if (report.changed_per_photo.size() <= p) report.changed_per_photo.resize(p + 1, 0);
+                    ++report.changed_per_photo[p];
+                }
+                report.changed_texels += changed;
+            }
+    }
+}
+
+std::vector<uint8_t> facesWithRejections(const uint32_t* owner, int width, int height, const ConsistencyBlocks& blocks,
+                                         const BlockVerdicts& verdicts, size_t face_count) {
+    std::vector<uint8_t> out(face_count, 0);
+    for (size_t b = 0; b < verdicts.size(); ++b) {
+        if (shader::verdictRejected(verdicts[b].y) == 0u) continue;
+        const size_t bx = b % blocks.blocks_x, by = b / blocks.blocks_x;
+        for (size_t y = by * kSide; y < std::min(size_t(height), (by + 1) * kSide); ++y)
+            for (size_t x = bx * kSide; x < std::min(size_t(width), (bx + 1) * kSide); ++x) {
+                const uint32_t own = owner[y * size_t(width) + x];
+                if (own != AtlasPageMap::kFree && own - 1 < face_count) out[own - 1] = 1;
+            }
+    }
+    return out;
+}
+
+}  // namespace vktex
