@@ -45,12 +45,6 @@ BlockSamples decodeSlots(uint block) {
     return s;
 }
 
-uint presentSlots(uint block) {
-    uint present = 0u;
-    for (uint i = 0u; i < kConsistencySlots; ++i)
-        if ((fetchUint(slots, block * kConsistencySlots + i) & kSlotPresent) != 0u) present |= 1u << i;
-    return present;
-}
 
 uint faceOf(uint rep) { return (rep >> 4u) - 1u; }
 
@@ -91,7 +85,7 @@ void main() {
         }
         const BlockSamples s = decodeSlots(block);
         const BlockVote v = voteBlock(s, pc.base);
-        state_out[block] = uvec4(rep, makeVerdict(v.rejected, v.status, s.count), pack16(v.mode_r, v.mode_g),
+        state_out[block] = uvec4(rep, makeVerdict(v.rejected, v.status, s.count, s.present), pack16(v.mode_r, v.mode_g),
                                  uint(v.mode_b));
         return;
     }
@@ -147,8 +141,8 @@ void main() {
                     if (mine < kConsistencySlots) grown |= 1u << mine;
                 }
             }
-        if (grown != rejected && (presentSlots(block) & ~grown) != 0u) rejected = grown;
+        if (grown != rejected && (verdictPresent(state.y) & ~grown) != 0u) rejected = grown;
     }
-    state.y = makeVerdict(rejected, verdictStatus(state.y), verdictSamples(state.y));
+    state.y = withRejected(state.y, rejected);
     state_out[block] = state;
 }

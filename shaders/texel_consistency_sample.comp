@@ -31,15 +31,43 @@ layout(push_constant) uniform Push { TexelSamplePush pc; };
 
 #include "texel_visibility_glsl.h"
 
-// Bilinear RGB (0..255) at `pos`; false where a tap is masked.
-bool bilinearRgb(vec2 pos, out vec3 rgb) {
-    const BilinearTaps t = bilinearTaps(pos, params.photo_width, params.photo_height);
-    const uint t00 = fetchUint(photo, t.i00), t10 = fetchUint(photo, t.i10);
-    const uint t01 = fetchUint(photo, t.i01), t11 = fetchUint(photo, t.i11);
-    const vec3 a = unpackRgb8(t00), b = unpackRgb8(t10), c = unpackRgb8(t01), d = unpackRgb8(t11);
-    rgb = vec3(bilerp(a.x, b.x, c.x, d.x, t.tx, t.ty), bilerp(a.y, b.y, c.y, d.y, t.tx, t.ty),
-               bilerp(a.z, b.z, c.z, d.z, t.tx, t.ty));
-    return !maskedTexel(t00) && !maskedTexel(t10) && !maskedTexel(t01) && !maskedTexel(t11);
+// The 3 x 3 pixel tent around `pos`: the mean of four bilinear samples half a
+// pixel around it (their taps are 3 x 3 pixels, read once each), with the
+// horizontal and vertical colour changes between those samples; false where
+// a pixel is masked.
+bool tentRgb(vec2 pos, out vec3 mean, out vec3 gx, out vec3 gy) {
+    // The bilinear sample at pos + (dx, dy) / 2 weighs pixels x0 + i,
+    // y0 + j (i, j in 0..2) by the tent weights of its offset.
+    const vec2 p = pos - vec2(1.0f);  // the corner-origin position of the (-0.5, -0.5) sample, minus 0.5
+    const float fx = floor(p.x), fy = floor(p.y);
+    const float tx = p.x - fx, ty = p.y - fy;
+    const int last_x = int(params.photo_width) - 1, last_y = int(params.photo_height) - 1;
+    // Weights of the left (-0.5) and right (+0.5) samples per column, and of
+    // the top and bottom samples per row.
+    const vec3 wl = vec3(1.0f - tx, tx, 0.0f), wr = vec3(0.0f, 1.0f - tx, tx);
+    const vec3 wt = vec3(1.0f - ty, ty, 0.0f), wb = vec3(0.0f, 1.0f - ty, ty);
+    vec3 s00 = vec3(0.0f), s10 = vec3(0.0f), s01 = vec3(0.0f), s11 = vec3(0.0f);
+    bool clean = true;
+    for (int j = 0; j < 3; ++j) {
+        const int yy = clamp(int(fy) + j, 0, last_y);
+        vec3 left = vec3(0.0f), right = vec3(0.0f);
+        for (int i = 0; i < 3; ++i) {
+            const int xx = clamp(int(fx) + i, 0, last_x);
+            const uint t = fetchUint(photo, uint(yy) * params.photo_width + uint(xx));
+            clean = clean && !maskedTexel(t);
+            const vec3 c = unpackRgb8(t);
+            left += wl[i] * c;
+            right += wr[i] * c;
+        }
+        s00 += wt[j] * left;
+        s10 += wt[j] * right;
+        s01 += wb[j] * left;
+        s11 += wb[j] * right;
+    }
+    mean = (s00 + s10 + s01 + s11) * 0.25f;
+    gx = ((s10 + s11) - (s00 + s01)) * 0.5f;
+    gy = ((s01 + s11) - (s00 + s10)) * 0.5f;
+    return clean;
 }
 
 void main() {
@@ -76,18 +104,15 @@ void main() {
     const int sy = int(floor(ideal.y - 0.5f)) - 1;
     if (!strictWindowPasses(sx, sy, face, cam.z)) return;
     if ((params.flags & kTexelFlagSilhouetteGuard) != 0u && nearBackground(sx, sy)) return;
-    // A 3 x 3 pixel tent: four bilinear samples half a pixel around the point.
-    vec3 s00, s10, s01, s11;
-    if (!bilinearRgb(pos + vec2(-0.5f, -0.5f), s00) || !bilinearRgb(pos + vec2(0.5f, -0.5f), s10) ||
-        !bilinearRgb(pos + vec2(-0.5f, 0.5f), s01) || !bilinearRgb(pos + vec2(0.5f, 0.5f), s11))
-        return;
+    vec3 mean, dx, dy;
+    if (!tentRgb(pos, mean, dx, dy)) return;
     const vec3 gain = params.gain.xyz;
-    const vec3 colour = clamp((s00 + s10 + s01 + s11) * 0.25f * gain, vec3(0.0f), vec3(255.0f));
+    const vec3 colour = clamp(mean * gain, vec3(0.0f), vec3(255.0f));
     // Per channel the colour change per pixel, and from it and the photo's
     // noise the sample's tolerance in log units: a misregistration of
     // `allowance` pixels moves the colour by about gradient x allowance.
-    const vec3 gx = ((s10 + s11) - (s00 + s01)) * 0.5f * gain;
-    const vec3 gy = ((s01 + s11) - (s00 + s10)) * 0.5f * gain;
+    const vec3 gx = dx * gain;
+    const vec3 gy = dy * gain;
     const vec3 grad = sqrt(gx * gx + gy * gy) * params.consistency.y;
     const vec3 noise = kConsistencyNoiseFactor * params.consistency.x * gain;
     const vec3 spread = sqrt(grad * grad + noise * noise) / (colour + vec3(kLogDarkOffset));

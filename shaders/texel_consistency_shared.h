@@ -126,16 +126,19 @@ VKTEX_CONST(uint, kConsensusBindingStateIn, 6);     // uvec4 state[] per block (
 VKTEX_CONST(uint, kConsensusBindingStateOut, 7);    // uvec4 state[] per block (written)
 VKTEX_CONST(uint, kConsensusBindingCount, 8);
 
-// Block state (uvec4): x = representative face + 1 (0: none), y = verdict
-// (reject mask | status << 8 | samples << 12), z = mode colour L (r in the low
+// Block state (uvec4): x = representative (0: none), y = verdict (reject mask
+// | status << 8 | samples << 12 | present slots << 16), z = mode colour L (r in the low
 // 16 bits, g in the high, two's complement), w = mode L b (low 16 bits).
 // The texel passes read x and y.
 VKTEX_FN uint verdictRejected(uint verdict) { return verdict & 0xFFu; }
 VKTEX_FN uint verdictStatus(uint verdict) { return (verdict >> 8u) & 0xFu; }
 VKTEX_FN uint verdictSamples(uint verdict) { return (verdict >> 12u) & 0xFu; }
-VKTEX_FN uint makeVerdict(uint rejected, uint status, uint samples) {
-    return (rejected & 0xFFu) | (status << 8u) | (samples << 12u);
+VKTEX_FN uint verdictPresent(uint verdict) { return (verdict >> 16u) & 0xFFu; }
+VKTEX_FN uint makeVerdict(uint rejected, uint status, uint samples, uint present) {
+    return (rejected & 0xFFu) | (status << 8u) | (samples << 12u) | ((present & 0xFFu) << 16u);
 }
+// The verdict with another reject mask (steps 3 and 4 change only that).
+VKTEX_FN uint withRejected(uint verdict, uint rejected) { return (verdict & ~0xFFu) | (rejected & 0xFFu); }
 
 struct TexelConsensusPush {
     uint blocks_x;    // blocks per page row

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "core/error.h"
@@ -49,7 +51,10 @@ protected:
         o.scene.scene_dir = dir;
         o.mesh = dir / "mesh.ply";
         o.output = dir / output;
-        o.texel_consistency_options.cpu_check = true;  // the device's consensus must equal the CPU's
+        // The consensus on the device (the default on a GPU; a CPU device
+        // would run it on the host), checked against the CPU reference.
+        o.texel_consistency_options.consensus = ConsensusPlace::Device;
+        o.texel_consistency_options.cpu_check = true;
         return o;
     }
     TextureJobReport run(const TextureJobOptions& o, WallTexels& texels) {
@@ -109,6 +114,27 @@ TEST_F(TexelConsistencyJob, ABoxInTwoPhotosAndAPoleInAThirdAreNotPaintedOnTheWal
     EXPECT_EQ(tc.cpu_checked_blocks, tc.blocks);
     EXPECT_GT(tc.blocks_with_rejections, 0u);
     for (size_t p = 3; p < tc.changed_per_photo.size(); ++p) EXPECT_EQ(tc.changed_per_photo[p], 0u) << "photo " << p;
+}
+
+// Where the consensus runs changes nothing: the device's shader and the
+// host's reference give the same atlas, byte for byte.
+TEST_F(TexelConsistencyJob, TheDeviceAndTheHostConsensusGiveTheSameModel) {
+    test::TempDir tmp;
+    test::writeSceneDir(test::foreignOccluderWallScene(), tmp.path());
+    TextureJobOptions o = optionsFor(tmp.path(), "device.glb");
+    o.texel_consistency_options.cpu_check = false;
+    NoProgress quiet;
+    runTextureJob(ctx(), o, quiet);
+    o.output = tmp.path() / "host.glb";
+    o.texel_consistency_options.consensus = ConsensusPlace::Host;
+    runTextureJob(ctx(), o, quiet);
+    const auto bytes = [](const fs::path& f) {
+        std::ifstream in(f, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string device = bytes(tmp.path() / "device.glb"), host = bytes(tmp.path() / "host.glb");
+    EXPECT_GT(device.size(), 10000u);
+    EXPECT_TRUE(device == host);
 }
 
 // An object in every photo (a poster on the wall that the mesh does not

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "support/error_text.h"
 #include "texel_consistency_shared.h"
+#include "texturing/consensus_vote.h"
 #include "texturing/photo_noise.h"
 #include "texturing/texel_consistency.h"
 
@@ -89,6 +90,34 @@ TEST(TexelConsistencyVote, ExposureIsARatioSoDarkAndBrightWallsAreJudgedAlike) {
               shader::kBlockConsensus);
     EXPECT_EQ(shader::voteBlock(samples({slot(180, 180, 180), slot(252, 252, 252), slot(181, 180, 179)}), kBase).status,
               shader::kBlockConsensus);
+}
+
+TEST(TexelConsistencyVote, TheHostsFastVoteEqualsTheSharedRule) {
+    // Random blocks: clusters of near colours, outliers, missing slots, tolerances.
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> colour(0, 255), jitter(-12, 12), tau(0, 40), coin(0, 3);
+    for (int trial = 0; trial < 20000; ++trial) {
+        const int r = colour(rng), g = colour(rng), b = colour(rng);
+        std::vector<uint32_t> words(shader::kConsistencySlots, 0u);
+        for (uint32_t& w : words) {
+            const int kind = coin(rng);
+            if (kind == 0) continue;  // no sample
+            const auto c = [&](int v) { return std::clamp(v + jitter(rng), 0, 255); };
+            w = kind == 3 ? slot(colour(rng), colour(rng), colour(rng), uint32_t(tau(rng)))
+                          : slot(c(r), c(g), c(b), uint32_t(tau(rng)));
+        }
+        uint32_t count = 0;
+        const BlockVote fast = voteBlockFast(words, kBase, count);
+        const BlockSamples s = samples(words);
+        const BlockVote shared = shader::voteBlock(s, kBase);
+        ASSERT_EQ(count, s.count) << "trial " << trial;
+        ASSERT_EQ(fast.status, shared.status) << "trial " << trial;
+        ASSERT_EQ(fast.rejected, shared.rejected) << "trial " << trial;
+        if (s.count == 0) continue;
+        ASSERT_EQ(fast.mode_r, shared.mode_r) << "trial " << trial;
+        ASSERT_EQ(fast.mode_g, shared.mode_g) << "trial " << trial;
+        ASSERT_EQ(fast.mode_b, shared.mode_b) << "trial " << trial;
+    }
 }
 
 TEST(TexelConsistencyVote, APairKeepsThePhotoNearerItsNeighbours) {

@@ -66,7 +66,7 @@ File openJpeg(const std::filesystem::path& file) {
 // string, the file and the output vector live outside it. With `rgba` null
 // only the header is read (into `header`).
 JpegDecode decode(const Source& source, const std::string& what, std::vector<uint8_t>* rgba, int& width, int& height,
-                  ImageHeader* header) {
+                  ImageHeader* header, int reduce = 1) {
     jpeg_decompress_struct info{};
     ErrorManager err;
     info.err = jpeg_std_error(&err.base);
@@ -96,6 +96,8 @@ JpegDecode decode(const Source& source, const std::string& what, std::vector<uin
         return JpegDecode::Done;
     }
     info.out_color_space = JCS_EXT_RGBA;  // grey, YCbCr and RGB all convert; alpha filled with 255
+    info.scale_num = 1;
+    info.scale_denom = static_cast<unsigned int>(reduce);
     jpeg_start_decompress(&info);
     const size_t row_bytes = size_t{info.output_width} * 4;
     rgba->resize(row_bytes * info.output_height);
@@ -121,6 +123,15 @@ JpegDecode decodeJpegRgba(const std::filesystem::path& file, std::vector<uint8_t
     const File f = openJpeg(file);
     if (!f) return JpegDecode::NotHandled;
     return decode(Source{f.get(), nullptr, 0}, file.string(), &rgba, width, height, nullptr);
+}
+
+JpegDecode decodeJpegRgbaReduced(const std::filesystem::path& file, int reduce, std::vector<uint8_t>& rgba, int& width,
+                                 int& height) {
+    if (reduce != 1 && reduce != 2 && reduce != 4 && reduce != 8)
+        throw Error(cat(file.string(), ": a JPEG decodes at 1/1, 1/2, 1/4 or 1/8 of its size, not 1/", reduce));
+    const File f = openJpeg(file);
+    if (!f) return JpegDecode::NotHandled;
+    return decode(Source{f.get(), nullptr, 0}, file.string(), &rgba, width, height, nullptr, reduce);
 }
 
 JpegDecode decodeJpegRgba(const unsigned char* bytes, size_t size, const std::string& what, std::vector<uint8_t>& rgba,

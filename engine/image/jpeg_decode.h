@@ -28,6 +28,12 @@ enum class JpegDecode { Done, NotHandled };
 // naming the file and libjpeg's message for anything libjpeg reports, warnings
 // included (a truncated or corrupt photo is not textured from).
 JpegDecode decodeJpegRgba(const std::filesystem::path& file, std::vector<uint8_t>& rgba, int& width, int& height);
+// The same at 1 / `reduce` of the size (1, 2, 4 or 8; libjpeg's scaled
+// inverse DCT: each output pixel stands for a reduce x reduce block of the
+// full image, ceil(width / reduce) x ceil(height / reduce) pixels), for a
+// fraction of the decoding work.
+JpegDecode decodeJpegRgbaReduced(const std::filesystem::path& file, int reduce, std::vector<uint8_t>& rgba, int& width,
+                                 int& height);
 
 // The same from `size` bytes in memory; errors name `what` (e.g. "image 2").
 JpegDecode decodeJpegRgba(const unsigned char* bytes, size_t size, const std::string& what, std::vector<uint8_t>& rgba,

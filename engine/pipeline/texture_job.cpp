@@ -137,6 +137,13 @@ void checkOptions(const TextureJobOptions& o) {
         throw Error(cat("--max-atlas expects a page side of 64 .. 65536 texels, got ", o.max_atlas));
     if (!(o.texel_scale > 0.0) || !(o.texel_scale <= 16.0))
         throw Error(cat("--texel-scale expects a value in (0, 16], got ", o.texel_scale));
+    const TexelConsistencyOptions& t = o.texel_consistency_options;
+    consensusBase(t.base_tolerance);
+    if (!(t.misregistration_px >= 0.0) || !(t.misregistration_px <= 16.0))
+        throw Error(cat("--misregistration expects 0 .. 16 pixels, got ", t.misregistration_px));
+    if (t.evidence_reduce < 0 || t.evidence_reduce > 2)
+        throw Error(cat("the consistency evidence is read at 1/1 or 1/2 of the photo size (0: by size), got 1/",
+                        t.evidence_reduce));
     const std::string ext = o.output.extension().string();
     if (ext != ".glb" && ext != ".obj")
         throw Error(cat("output ", o.output.string(), ": expected a .glb or .obj file name"));
@@ -444,19 +451,32 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         // that really need it. (Any order gives the same atlas.)
         std::vector<size_t> needed;
         std::vector<PhotoToDecode> to_decode;
-        const auto listNeeded = [&] {
+        // The consistency evidence reads the photos at a reduced size (its
+        // option, texturing/texel_consistency.h), the texels at full size.
+        bool evidence_phase = texel_consistency;
+        const auto reduceOf = [&](size_t index) {
+            if (!evidence_phase) return 1;
+            const int wanted = options.texel_consistency_options.evidence_reduce;
+            if (wanted != 0) return wanted;
+            const Camera& camera = scene.model.cameraOf(scene.model.images[scene.photos[index].image_index]);
+            return int64_t(camera.width) * int64_t(camera.height) >= kEvidenceReduceMinPixels ? 2 : 1;
+        };
+        const auto listNeeded = [&](bool may) {
             needed.clear();
             to_decode.clear();
             for (size_t index : photo_list)
-                if (sampler.needsPhoto(static_cast<uint32_t>(index))) needed.push_back(index);
+                if (may ? sampler.mayNeedPhoto(static_cast<uint32_t>(index))
+                        : sampler.needsPhoto(static_cast<uint32_t>(index)))
+                    needed.push_back(index);
             for (size_t i = 0; i < scene.photos.size(); ++i)
                 report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
             std::stable_sort(needed.begin(), needed.end(), [&](size_t a, size_t b) {
                 return report.photos[a].faces_chosen > report.photos[b].faces_chosen;
             });
-            for (size_t index : needed) to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path});
+            for (size_t index : needed)
+                to_decode.push_back({scene.photos[index].path, scene.photos[index].mask_path, reduceOf(index)});
         };
-        listNeeded();
+        listNeeded(false);
         {  // the photos, their buffers and the rasterizer go before the pages come down
             // The first photo decodes while the rasterizer's shaders compile.
             std::optional<PhotoStream> stream;
@@ -469,9 +489,15 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             // band to `use` (the consistency evidence, or the texel samples).
             const auto streamPhotos = [&](const char* what, StageClock& clock, auto use) {
                 for (size_t n = 0; n < needed.size(); ++n) {
+                    if (!sampler.needsPhoto(static_cast<uint32_t>(needed[n]))) {  // listed before it was known
+                        stream->recycle(stream->next());
+                        continue;
+                    }
                     const ScenePhoto& scene_photo = scene.photos[needed[n]];
                     const ColmapImage& image = scene.model.images[scene_photo.image_index];
-                    const Camera& camera = scene.model.cameraOf(image);
+                    const Camera& full_camera = scene.model.cameraOf(image);
+                    const int reduce = reduceOf(needed[n]);
+                    const Camera camera = reduce == 1 ? full_camera : full_camera.scaled(1.0 / reduce);
                     progress.update(what, n, needed.size(), image.name);
                     DecodedPhoto decoded = stream->next();
                     const RasterView view = makeRasterView(raster_mesh, mesh, camera, image.pose, raster_options);
@@ -492,18 +518,25 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             if (texel_consistency) {
                 streamPhotos("texel consistency", *consistency_clock,
                              [&](const RasterBand& band) { sampler.gatherConsistency(rasterizer.keys(), band, &timer); });
+                // The sampling pass's photos start decoding while the test
+                // decides: every photo a face may sample from once the test
+                // has extended its candidates (one it turns out not to need
+                // is decoded in vain, and skipped).
+                stream.reset();
+                evidence_phase = false;
+                listNeeded(true);
+                stream.emplace(std::move(to_decode), options.prefetch_photos);
                 timer.clear();
                 sampler.resolveConsistency(&timer);
                 consistency_clock->addGpu(timer.millis());
                 consistency_clock->done();
                 sample_clock.emplace(report, "texel sampling");
-                stream.reset();
-                listNeeded();
-                stream.emplace(std::move(to_decode), options.prefetch_photos);
+                for (size_t i = 0; i < scene.photos.size(); ++i)
+                    report.photos[i].sample_tiles = sampler.tilesOfPhoto(static_cast<uint32_t>(i));
             }
             streamPhotos("texel sampling", *sample_clock,
                          [&](const RasterBand& band) { sampler.sampleBand(rasterizer.keys(), band, &timer); });
-            for (size_t index : needed) report.photos[index].used = true;
+            for (size_t index : needed) report.photos[index].used = sampler.needsPhoto(static_cast<uint32_t>(index));
         }
         for (size_t k = 0; k < layout.page_sizes.size(); ++k) {
             raster.pages[k].owner = sampler.takeOwner(k);

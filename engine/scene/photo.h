@@ -30,5 +30,10 @@ Photo loadPhoto(const std::filesystem::path& file);
 // The same into `photo`, reusing its buffers' capacity (a stream of photos of
 // one size then allocates once).
 void loadPhotoInto(const std::filesystem::path& file, Photo& photo);
+// Halves a decoded photo in place: each pixel the mean of a 2 x 2 block
+// (rounded; a last odd row or column averages what it has), ceil(w / 2) x
+// ceil(h / 2); masked (alpha 0) where any pixel of its block is. 16-bit
+// photos become 8-bit (as the texel passes read them).
+void reducePhoto(Photo& photo);
 
 }  // namespace vktex

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "image/jpeg_decode.h"
 #include "scene/mask.h"
 
 namespace vktex {
@@ -16,8 +17,17 @@ DecodedPhoto decodePhoto(const PhotoToDecode& photo, DecodedPhoto reuse, const P
     const auto t0 = Clock::now();
     DecodedPhoto out = std::move(reuse);
     out.masked_pixels = 0;
-    loadPhotoInto(photo.path, out.photo);
-    if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
+    if (photo.reduce != 1 && photo.reduce != 2)
+        throw Error(cat(photo.path.string(), ": photos decode whole or at half size, not 1/", photo.reduce));
+    if (photo.reduce == 2 && photo.mask.empty() &&
+        decodeJpegRgbaReduced(photo.path, 2, out.photo.rgba8, out.photo.width, out.photo.height) == JpegDecode::Done) {
+        out.photo.bits = 8;
+        out.photo.rgba16.clear();
+    } else {
+        loadPhotoInto(photo.path, out.photo);
+        if (!photo.mask.empty()) out.masked_pixels = applyMask(out.photo, photo.mask);
+        if (photo.reduce == 2) reducePhoto(out.photo);
+    }
     out.decode_ms = msSince(t0);
     const auto t1 = Clock::now();
     if (prepare) prepare(out);

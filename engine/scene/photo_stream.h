@@ -24,6 +24,10 @@ namespace vktex {
 struct PhotoToDecode {
     std::filesystem::path path;
     std::filesystem::path mask;  // empty: no mask
+    // Decoded at 1 / reduce of its size (1 or 2; reducePhoto): a JPEG without
+    // a mask by libjpeg's scaled decode, anything else decoded whole, masked
+    // and reduced.
+    int reduce = 1;
 };
 
 struct DecodedPhoto {

@@ -7,9 +7,11 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <future>
 
 #include "atlas/atlas_raster.h"
 #include "core/error.h"
+#include "texturing/consensus_vote.h"
 #include "spv/texel_consensus_spv.h"
 #include "texel_consistency_shared.h"
 #include "texel_sample_shared.h"
@@ -40,7 +42,7 @@ std::array<uint32_t, kSide * kSide> representativeOrder() {
 
 // ---- CPU reference of texel_consensus.comp (the same steps, the same integers).
 struct CpuConsensus {
-    const std::vector<uint32_t>& slots;
+    std::span<const uint32_t> slots;
     const ConsistencyBlocks& blocks;
     const ConsistencyFaces& faces;
     int base;
@@ -85,36 +87,68 @@ struct CpuConsensus {
         return false;
     }
 
+    // Both steps below run over block rows in two fixed halves side by side:
+    // each block reads only the previous step's states, so the split does
+    // not change the result.
+    template <class F>
+    void forRows(F body) const {
+        const size_t mid = blocks.blocks_y / 2;
+        auto lower = std::async(std::launch::async, [&] { body(mid, size_t(blocks.blocks_y)); });
+        body(0, mid);
+        lower.get();
+    }
+
     std::vector<glm::uvec4> vote() const {
         std::vector<glm::uvec4> out(blocks.reps.size(), glm::uvec4(0u));
-        for (size_t b = 0; b < blocks.reps.size(); ++b) {
-            if (blocks.reps[b] == 0u) continue;
-            const shader::BlockSamples s = decode(b);
-            const shader::BlockVote v = shader::voteBlock(s, base);
-            out[b] = glm::uvec4(blocks.reps[b], shader::makeVerdict(v.rejected, v.status, s.count),
-                                shader::pack16(v.mode_r, v.mode_g), uint32_t(v.mode_b));
-        }
+        forRows([&](size_t y0, size_t y1) {
+            for (size_t b = y0 * blocks.blocks_x; b < y1 * blocks.blocks_x; ++b) {
+                if (blocks.reps[b] == 0u) continue;
+                uint32_t count = 0;
+                const shader::BlockVote v = voteFast(slots.subspan(b * kSlots, kSlots), count);
+                out[b] = glm::uvec4(blocks.reps[b], shader::makeVerdict(v.rejected, v.status, count, present(b)),
+                                    shader::pack16(v.mode_r, v.mode_g), uint32_t(v.mode_b));
+            }
+        });
         return out;
     }
 
-    std::vector<glm::uvec4> step(const std::vector<glm::uvec4>& in, uint32_t which) const {
-        std::vector<glm::uvec4> out = in;
+    // shader::voteBlock over the present samples only, with each pair's
+    // distance computed once: the same result (the unit tests compare the
+    // two on random evidence), several times faster on the host.
+    shader::BlockVote voteFast(std::span<const uint32_t> words, uint32_t& count) const {
+        return voteBlockFast(words, base, count);
+    }
+
+    uint32_t present(size_t block) const {
+        uint32_t bits = 0;
+        for (uint32_t i = 0; i < kSlots; ++i)
+            if ((slots[block * kSlots + i] & shader::kSlotPresent) != 0u) bits |= 1u << i;
+        return bits;
+    }
+
+    void step(const std::vector<glm::uvec4>& in, uint32_t which, std::vector<glm::uvec4>& out) const {
+        out.resize(in.size());
+        forRows([&](size_t y0, size_t y1) { stepRows(in, which, y0, y1, out); });
+    }
+
+    void stepRows(const std::vector<glm::uvec4>& in, uint32_t which, size_t y0, size_t y1,
+                  std::vector<glm::uvec4>& out) const {
         const int reach = shader::kPairReachBlocks;
-        for (size_t b = 0; b < in.size(); ++b) {
+        const int bw = int(blocks.blocks_x), bh = int(blocks.blocks_y);
+        for (size_t b = y0 * blocks.blocks_x; b < y1 * blocks.blocks_x; ++b) {
             glm::uvec4 state = in[b];
+            out[b] = state;
             if (state.x == 0u) continue;
             const int bx = int(b % blocks.blocks_x), by = int(b / blocks.blocks_x);
-            const uint32_t face = faceOf(state.x), chart = chartOf(face);
             uint32_t rejected = shader::verdictRejected(state.y);
             if (which == shader::kConsensusStepPair) {
                 if (shader::verdictStatus(state.y) != shader::kBlockPair) continue;
+                const uint32_t chart = chartOf(faceOf(state.x));
                 int sr = 0, sg = 0, sb = 0, n = 0;
                 for (int dy = -reach; dy <= reach; ++dy)
                     for (int dx = -reach; dx <= reach; ++dx) {
                         const int x = bx + dx, y = by + dy;
-                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= int(blocks.blocks_x) ||
-                            y >= int(blocks.blocks_y))
-                            continue;
+                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
                         const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
                         if (o.x == 0u || !shader::verifiedBlock(o.y) || chartOf(faceOf(o.x)) != chart) continue;
                         sr += shader::packedLow16(o.z);
@@ -124,26 +158,116 @@ struct CpuConsensus {
                     }
                 if (n > 0) rejected = shader::pairRejection(decode(b), sr / n, sg / n, sb / n);
             } else if (which == shader::kConsensusStepSpeck) {
+                if (rejected == 0u) continue;
+                const uint32_t face = faceOf(state.x), chart = chartOf(face);
                 for (uint32_t slot = 0; slot < kSlots; ++slot) {
                     if (((rejected >> slot) & 1u) == 0u) continue;
                     const uint32_t p = faces.checked->photos[faces.checked->offsets[face] + slot];
                     if (!anyNeighbourRejects(in, bx, by, chart, p)) rejected &= ~(1u << slot);
                 }
             } else {
-                const uint32_t first = faces.checked->offsets[face];
-                const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
+                // Each photo a same-chart neighbour rejects, among this face's
+                // checked candidates (texel_consensus.comp reads the same).
                 uint32_t grown = rejected;
-                for (uint32_t slot = 0; slot < n; ++slot)
-                    if (((rejected >> slot) & 1u) == 0u && anyNeighbourRejects(in, bx, by, chart, faces.checked->photos[first + slot]))
-                        grown |= 1u << slot;
-                if ((decode(b).present & ~grown) != 0u) rejected = grown;
+                const uint32_t face = faceOf(state.x);
+                uint32_t chart = ~0u;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = bx + dx, y = by + dy;
+                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
+                        const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
+                        const uint32_t theirs = shader::verdictRejected(o.y);
+                        if (o.x == 0u || theirs == 0u) continue;
+                        if (chart == ~0u) chart = chartOf(face);
+                        if (chartOf(faceOf(o.x)) != chart) continue;
+                        const uint32_t first = faces.checked->offsets[faceOf(o.x)];
+                        for (uint32_t slot = 0; slot < kSlots; ++slot) {
+                            if (((theirs >> slot) & 1u) == 0u) continue;
+                            const uint32_t mine = slotOfPhoto(face, faces.checked->photos[first + slot]);
+                            if (mine < kSlots) grown |= 1u << mine;
+                        }
+                    }
+                if (grown != rejected && (shader::verdictPresent(state.y) & ~grown) != 0u) rejected = grown;
             }
-            state.y = shader::makeVerdict(rejected, shader::verdictStatus(state.y), shader::verdictSamples(state.y));
+            state.y = shader::withRejected(state.y, rejected);
             out[b] = state;
         }
-        return out;
     }
 };
+
+}  // namespace
+
+shader::BlockVote voteBlockFast(std::span<const uint32_t> words, int base, uint32_t& count) {
+    const std::vector<uint32_t>& table = consistencyLogTable();
+    int l[kSlots][3], tau2[kSlots];
+    uint32_t slot[kSlots];
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < kSlots; ++i) {
+        const uint32_t w = words[i];
+        if ((w & shader::kSlotPresent) == 0u) continue;
+        l[n][0] = int(table[w & 255u]);
+        l[n][1] = int(table[(w >> 8) & 255u]);
+        l[n][2] = int(table[(w >> 16) & 255u]);
+        const int tau = int((w >> 24) & shader::kTauMax) * shader::kTauStep;
+        tau2[n] = tau * tau;
+        slot[n] = i;
+        ++n;
+    }
+    count = n;
+    shader::BlockVote v{};
+    v.status = shader::kBlockEmpty;
+    if (n == 0) return v;
+    const int base2 = base * base;
+    uint32_t agree[kSlots] = {};  // bit j of agree[i]: samples i and j agree
+    int support[kSlots], spread[kSlots];
+    for (uint32_t i = 0; i < n; ++i) {
+        agree[i] |= 1u << i;
+        support[i] = 1;
+        spread[i] = 0;
+    }
+    for (uint32_t i = 0; i < n; ++i)
+        for (uint32_t j = i + 1; j < n; ++j) {
+            const int d = shader::squaredDistance(l[i][0], l[i][1], l[i][2], l[j][0], l[j][1], l[j][2]);
+            if (d > base2 + tau2[i] + tau2[j]) continue;
+            agree[i] |= 1u << j;
+            agree[j] |= 1u << i;
+            ++support[i];
+            ++support[j];
+            spread[i] += d;
+            spread[j] += d;
+        }
+    uint32_t best = 0;
+    for (uint32_t i = 1; i < n; ++i)
+        if (support[i] > support[best] || (support[i] == support[best] && spread[i] < spread[best])) best = i;
+    int sum[3] = {0, 0, 0};
+    uint32_t outside = 0;
+    for (uint32_t j = 0; j < n; ++j) {
+        if (((agree[best] >> j) & 1u) != 0u) {
+            for (int c = 0; c < 3; ++c) sum[c] += l[j][c];
+        } else {
+            outside |= 1u << slot[j];
+        }
+    }
+    v.mode_r = sum[0] / support[best];
+    v.mode_g = sum[1] / support[best];
+    v.mode_b = sum[2] / support[best];
+    const uint32_t best_support = uint32_t(support[best]);
+    if (n == 1) {
+        v.status = shader::kBlockUnverified;
+    } else if (outside == 0u) {
+        v.status = shader::kBlockAgree;
+    } else if (n == 2) {
+        v.status = shader::kBlockPair;
+    } else if (2u * best_support > n) {
+        v.status = shader::kBlockConsensus;
+        v.rejected = outside;
+    } else {
+        v.status = shader::kBlockSplit;
+    }
+    return v;
+}
+
+namespace {
 
 void checkFaces(const ConsistencyFaces& faces) {
     if (!faces.checked || !faces.chart_of_face || faces.checked->offsets.empty() ||
@@ -194,24 +318,24 @@ int consensusBase(double base_tolerance) {
     return static_cast<int>(std::lround(base_tolerance * shader::kLogScale));
 }
 
-BlockVerdicts resolveConsistencyCpu(const std::vector<uint32_t>& slots, const ConsistencyBlocks& blocks,
+BlockVerdicts resolveConsistencyCpu(std::span<const uint32_t> slots, const ConsistencyBlocks& blocks,
                                     const ConsistencyFaces& faces, int base) {
     checkFaces(faces);
     if (slots.size() != blocks.reps.size() * kSlots)
         throw Error(cat("texel consistency: expected ", blocks.reps.size() * kSlots, " evidence slots, got ",
                         slots.size()));
     const CpuConsensus c{slots, blocks, faces, base};
-    std::vector<glm::uvec4> a = c.vote();
-    std::vector<glm::uvec4> b = c.step(a, shader::kConsensusStepPair);
-    a = c.step(b, shader::kConsensusStepSpeck);
-    b = c.step(a, shader::kConsensusStepGrow);
+    std::vector<glm::uvec4> a = c.vote(), b;
+    c.step(a, shader::kConsensusStepPair, b);
+    c.step(b, shader::kConsensusStepSpeck, a);
+    c.step(a, shader::kConsensusStepGrow, b);
     BlockVerdicts out(b.size());
     for (size_t i = 0; i < b.size(); ++i) out[i] = glm::uvec2(b[i].x, b[i].y);
     return out;
 }
 
-std::vector<glm::vec3> exposureFromEvidence(const std::vector<const std::vector<uint32_t>*>& slots,
-                                            const std::vector<const BlockVerdicts*>& verdicts,
+std::vector<glm::vec3> exposureFromEvidence(const std::vector<std::span<const uint32_t>>& slots,
+                                            const std::vector<std::span<const glm::uvec2>>& verdicts,
                                             const ConsistencyFaces& faces, size_t photo_count) {
     checkFaces(faces);
     if (slots.size() != verdicts.size()) throw Error("texel consistency exposure: one evidence and verdict list per page");
@@ -224,8 +348,8 @@ std::vector<glm::vec3> exposureFromEvidence(const std::vector<const std::vector<
     std::vector<uint64_t> count(photo_count, 0);
     const std::vector<uint32_t>& table = consistencyLogTable();
     for (size_t k = 0; k < slots.size(); ++k) {
-        const std::vector<uint32_t>& page_slots = *slots[k];
-        const BlockVerdicts& page_verdicts = *verdicts[k];
+        const std::span<const uint32_t> page_slots = slots[k];
+        const std::span<const glm::uvec2> page_verdicts = verdicts[k];
         if (page_slots.size() != page_verdicts.size() * kSlots)
             throw Error(cat("texel consistency exposure: page ", k, " has ", page_slots.size(), " evidence slots for ",
                             page_verdicts.size(), " blocks"));
@@ -291,10 +415,13 @@ struct GpuTexelConsistency::Impl {
         ConsistencyBlocks blocks;
         vk::Buffer reps, slots, verdicts;
         vk::BufferView rep_texels, slot_texels, verdict_texels;
-        BlockVerdicts host_verdicts;
+        size_t verdict_count = 0;
     };
     std::vector<Page> pages;
     bool resolved = false;
+    // Where the consensus steps run (TexelConsistencyOptions::consensus).
+    bool on_device = true;
+    BlockVerdicts resolveOnDevice(Page& page, vk::GpuTimer* timer);
     bool cpu_check = false;
     bool correct_exposure = true;
     uint64_t cpu_checked = 0;
@@ -307,6 +434,9 @@ struct GpuTexelConsistency::Impl {
           base(consensusBase(options.base_tolerance)),
           pipeline(context, "texel_consensus", texel_consensus_spv, bindingKinds(),
                    sizeof(shader::TexelConsensusPush)),
+          on_device(options.consensus == ConsensusPlace::Device ||
+                    (options.consensus == ConsensusPlace::Auto &&
+                     context.info().type != VK_PHYSICAL_DEVICE_TYPE_CPU)),
           cpu_check(options.cpu_check),
           correct_exposure(options.correct_exposure) {}
 
@@ -370,95 +500,114 @@ std::vector<uint32_t> GpuTexelConsistency::downloadSlots(size_t page) const {
     return std::vector<uint32_t>(src, src + p.blocks.reps.size() * kSlots);
 }
 
+// The consensus steps of one page on the device (texel_consensus.comp).
+BlockVerdicts GpuTexelConsistency::Impl::resolveOnDevice(Page& page, vk::GpuTimer* timer) {
+    Impl& s = *this;
+    const size_t blocks = page.blocks.reps.size();
+    const VkDeviceSize state_bytes = std::max<size_t>(blocks, 1) * sizeof(glm::uvec4);
+    vk::Buffer state[2];
+    vk::BufferView state_texels[2];
+    for (int i = 0; i < 2; ++i) {
+        state[i] = vk::Buffer(s.ctx, state_bytes, kStorage | kTexels, vk::MemoryKind::HostVisible,
+                              "consistency block states");
+        state_texels[i] =
+            vk::BufferView(s.ctx, state[i], VK_FORMAT_R32G32B32A32_UINT, 0, state_bytes, "consistency block states");
+    }
+    // sets[i] reads state i and writes state 1 - i.
+    vk::DescriptorSet sets[2] = {vk::DescriptorSet(s.ctx, s.pipeline), vk::DescriptorSet(s.ctx, s.pipeline)};
+    for (int i = 0; i < 2; ++i) {
+        sets[i].bindTexelBuffer(shader::kConsensusBindingSlots, page.slot_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingReps, page.rep_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingLog, s.log_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingCharts, s.chart_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingOffsets, s.offset_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingPhotos, s.photo_texels);
+        sets[i].bindTexelBuffer(shader::kConsensusBindingStateIn, state_texels[i]);
+        sets[i].bindBuffer(shader::kConsensusBindingStateOut, state[1 - i]);
+    }
+    shader::TexelConsensusPush push{};
+    push.blocks_x = page.blocks.blocks_x;
+    push.blocks_y = page.blocks.blocks_y;
+    push.base = s.base;
+    const uint32_t groups = vk::groupCount(std::max<size_t>(blocks, 1), shader::kConsistencyGroupSize);
+    const uint32_t gx = std::min<uint32_t>(groups, 65535u), gy = (groups + gx - 1) / gx;
+    // Vote: state 1 (reads nothing of state 0); pair: 1 -> 0; speck: 0 -> 1; grow: 1 -> 0.
+    const std::pair<uint32_t, int> steps[] = {{shader::kConsensusStepVote, 0},
+                                              {shader::kConsensusStepPair, 1},
+                                              {shader::kConsensusStepSpeck, 0},
+                                              {shader::kConsensusStepGrow, 1}};
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+        vk::allBeforeBarrier(cmd);
+        if (timer) timer->begin(cmd, "texel consensus");
+        for (const auto& [step, set] : steps) {
+            push.step = step;
+            s.pipeline.bind(cmd, sets[set]);
+            s.pipeline.push(cmd, push);
+            s.pipeline.dispatch(cmd, gx, gy);
+            vk::allBeforeBarrier(cmd);
+        }
+        if (timer) timer->end(cmd, "texel consensus");
+        vk::deviceToHostBarrier(cmd);
+    });
+    state[0].invalidate();
+    const auto* final_state = reinterpret_cast<const glm::uvec4*>(state[0].mapped());
+    BlockVerdicts out(blocks);
+    for (size_t b = 0; b < blocks; ++b) out[b] = glm::uvec2(final_state[b].x, final_state[b].y);
+    return out;
+}
+
 void GpuTexelConsistency::resolve(vk::GpuTimer* timer) {
     Impl& s = *m_impl;
     if (s.resolved) throw Error("texel consistency: already resolved");
-    // Exposure is measured on every page's evidence at once: one page's
-    // evidence is kept (host copy) until the next is resolved, and the
-    // histograms are merged.
-    std::vector<std::vector<uint32_t>> evidence_kept(s.pages.size());
+    // Every dispatch that wrote evidence ended with a fence wait; make its
+    // writes visible to the host (the slots are host-visible memory).
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+    std::vector<std::span<const uint32_t>> evidence(s.pages.size());
+    std::vector<BlockVerdicts> verdicts(s.pages.size());
     for (size_t k = 0; k < s.pages.size(); ++k) {
         Impl::Page& page = s.pages[k];
-        const size_t blocks = page.blocks.reps.size();
-        evidence_kept[k] = downloadSlots(k);
-        const std::vector<uint32_t>& evidence = evidence_kept[k];
-        const VkDeviceSize state_bytes = std::max<size_t>(blocks, 1) * sizeof(glm::uvec4);
-        vk::Buffer state[2];
-        vk::BufferView state_texels[2];
-        for (int i = 0; i < 2; ++i) {
-            state[i] = vk::Buffer(s.ctx, state_bytes, kStorage | kTexels, vk::MemoryKind::HostVisible,
-                                  "consistency block states");
-            state_texels[i] =
-                vk::BufferView(s.ctx, state[i], VK_FORMAT_R32G32B32A32_UINT, 0, state_bytes, "consistency block states");
-        }
-        // sets[i] reads state i and writes state 1 - i.
-        vk::DescriptorSet sets[2] = {vk::DescriptorSet(s.ctx, s.pipeline), vk::DescriptorSet(s.ctx, s.pipeline)};
-        for (int i = 0; i < 2; ++i) {
-            sets[i].bindTexelBuffer(shader::kConsensusBindingSlots, page.slot_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingReps, page.rep_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingLog, s.log_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingCharts, s.chart_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingOffsets, s.offset_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingPhotos, s.photo_texels);
-            sets[i].bindTexelBuffer(shader::kConsensusBindingStateIn, state_texels[i]);
-            sets[i].bindBuffer(shader::kConsensusBindingStateOut, state[1 - i]);
-        }
-        shader::TexelConsensusPush push{};
-        push.blocks_x = page.blocks.blocks_x;
-        push.blocks_y = page.blocks.blocks_y;
-        push.base = s.base;
-        const uint32_t groups = vk::groupCount(std::max<size_t>(blocks, 1), shader::kConsistencyGroupSize);
-        const uint32_t gx = std::min<uint32_t>(groups, 65535u), gy = (groups + gx - 1) / gx;
-        // Vote: state 1 (reads nothing of state 0); pair: 1 -> 0; speck: 0 -> 1; grow: 1 -> 0.
-        const std::pair<uint32_t, int> steps[] = {{shader::kConsensusStepVote, 0},
-                                                  {shader::kConsensusStepPair, 1},
-                                                  {shader::kConsensusStepSpeck, 0},
-                                                  {shader::kConsensusStepGrow, 1}};
-        s.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-            vk::allBeforeBarrier(cmd);
-            if (timer) timer->begin(cmd, "texel consensus");
-            for (const auto& [step, set] : steps) {
-                push.step = step;
-                s.pipeline.bind(cmd, sets[set]);
-                s.pipeline.push(cmd, push);
-                s.pipeline.dispatch(cmd, gx, gy);
-                vk::allBeforeBarrier(cmd);
-            }
-            if (timer) timer->end(cmd, "texel consensus");
-            vk::deviceToHostBarrier(cmd);
-        });
-        state[0].invalidate();
-        const auto* final_state = reinterpret_cast<const glm::uvec4*>(state[0].mapped());
-        page.host_verdicts.resize(blocks);
-        for (size_t b = 0; b < blocks; ++b) page.host_verdicts[b] = glm::uvec2(final_state[b].x, final_state[b].y);
+        page.slots.invalidate();
+        evidence[k] = {reinterpret_cast<const uint32_t*>(page.slots.mapped()), page.blocks.reps.size() * kSlots};
+        verdicts[k] =
+            s.on_device ? s.resolveOnDevice(page, timer) : resolveConsistencyCpu(evidence[k], page.blocks, s.faces, s.base);
         if (s.cpu_check) {
-            const BlockVerdicts cpu = resolveConsistencyCpu(evidence, page.blocks, s.faces, s.base);
-            for (size_t b = 0; b < blocks; ++b)
-                if (cpu[b] != page.host_verdicts[b])
+            const BlockVerdicts cpu = resolveConsistencyCpu(evidence[k], page.blocks, s.faces, s.base);
+            const BlockVerdicts& ours = verdicts[k];
+            for (size_t b = 0; b < cpu.size(); ++b)
+                if (cpu[b] != ours[b])
                     throw Error(cat("texel consistency: page ", k, " block ", b, " (", b % page.blocks.blocks_x, ", ",
-                                    b / page.blocks.blocks_x, "): the device's verdict (", page.host_verdicts[b].x, ", ",
-                                    page.host_verdicts[b].y, ") differs from the CPU reference's (", cpu[b].x, ", ",
-                                    cpu[b].y, ")"));
-            s.cpu_checked += blocks;
+                                    b / page.blocks.blocks_x, "): the ", s.on_device ? "device's" : "host's",
+                                    " verdict (", ours[b].x, ", ", ours[b].y, ") differs from the CPU reference's (",
+                                    cpu[b].x, ", ", cpu[b].y, ")"));
+            s.cpu_checked += cpu.size();
         }
+    }
+    std::vector<std::span<const glm::uvec2>> verdict_pages(verdicts.begin(), verdicts.end());
+    s.corrections = s.correct_exposure ? exposureFromEvidence(evidence, verdict_pages, s.faces, s.photo_count)
+                                       : std::vector<glm::vec3>(s.photo_count, glm::vec3(1.0f));
+    // The evidence, the representatives and the consensus's inputs go; the
+    // verdicts stay (one copy: host-visible, read by the texel passes and
+    // the report).
+    for (vk::BufferView* view : {&s.log_texels, &s.chart_texels, &s.offset_texels, &s.photo_texels}) *view = vk::BufferView();
+    for (vk::Buffer* buffer : {&s.log_table, &s.charts, &s.offsets, &s.photos}) *buffer = vk::Buffer();
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        Impl::Page& page = s.pages[k];
         page.slot_texels = vk::BufferView();
+        page.rep_texels = vk::BufferView();
         page.slots = vk::Buffer();
+        page.reps = vk::Buffer();
+        std::vector<uint32_t>().swap(page.blocks.reps);
+        const size_t blocks = verdicts[k].size();
         const VkDeviceSize verdict_bytes = std::max<size_t>(blocks, 1) * sizeof(glm::uvec2);
         page.verdicts = vk::Buffer(s.ctx, verdict_bytes, kTexels, vk::MemoryKind::HostVisible, "consistency verdicts");
         std::memset(page.verdicts.mapped(), 0, verdict_bytes);
-        if (blocks > 0) std::memcpy(page.verdicts.mapped(), page.host_verdicts.data(), blocks * sizeof(glm::uvec2));
+        if (blocks > 0) std::memcpy(page.verdicts.mapped(), verdicts[k].data(), blocks * sizeof(glm::uvec2));
         page.verdicts.flush();
+        page.verdict_count = blocks;
+        BlockVerdicts().swap(verdicts[k]);
         page.verdict_texels =
             vk::BufferView(s.ctx, page.verdicts, VK_FORMAT_R32G32_UINT, 0, verdict_bytes, "consistency verdicts");
     }
-    std::vector<const std::vector<uint32_t>*> slot_pages;
-    std::vector<const BlockVerdicts*> verdict_pages;
-    for (size_t k = 0; k < s.pages.size(); ++k) {
-        slot_pages.push_back(&evidence_kept[k]);
-        verdict_pages.push_back(&s.pages[k].host_verdicts);
-    }
-    s.corrections = s.correct_exposure ? exposureFromEvidence(slot_pages, verdict_pages, s.faces, s.photo_count)
-                                       : std::vector<glm::vec3>(s.photo_count, glm::vec3(1.0f));
     s.resolved = true;
 }
 
@@ -467,9 +616,10 @@ const std::vector<glm::vec3>& GpuTexelConsistency::exposureCorrections() const {
     return m_impl->corrections;
 }
 
-const BlockVerdicts& GpuTexelConsistency::verdicts(size_t page) const {
+std::span<const glm::uvec2> GpuTexelConsistency::verdicts(size_t page) const {
     if (!m_impl->resolved) throw Error("texel consistency: verdicts asked for before resolve()");
-    return m_impl->pages.at(page).host_verdicts;
+    const Impl::Page& p = m_impl->pages.at(page);
+    return {reinterpret_cast<const glm::uvec2*>(p.verdicts.mapped()), p.verdict_count};
 }
 
 const vk::BufferView& GpuTexelConsistency::verdictTexels(size_t page) const {
@@ -480,10 +630,10 @@ const vk::BufferView& GpuTexelConsistency::verdictTexels(size_t page) const {
 // ---- The report.
 
 void countConsistency(const std::vector<uint32_t>& owner, int width, const std::vector<uint32_t>& texels,
-                      const ConsistencyBlocks& blocks, const BlockVerdicts& verdicts, const ConsistencyFaces& faces,
+                      const ConsistencyBlocks& blocks, std::span<const glm::uvec2> verdicts, const ConsistencyFaces& faces,
                       const TexelCandidates& sampled, TexelConsistencyReport& report) {
     checkFaces(faces);
-    if (owner.size() != texels.size() || verdicts.size() != blocks.reps.size() || width <= 0)
+    if (owner.size() != texels.size() || verdicts.size() != size_t(blocks.blocks_x) * blocks.blocks_y || width <= 0)
         throw Error("texel consistency report: the owner map, texels and verdicts do not match");
     const std::vector<uint32_t>& offsets = faces.checked->offsets;
     const std::vector<uint32_t>& photos = faces.checked->photos;
@@ -538,7 +688,7 @@ void countConsistency(const std::vector<uint32_t>& owner, int width, const std::
 }
 
 std::vector<uint8_t> facesWithRejections(const uint32_t* owner, int width, int height, const ConsistencyBlocks& blocks,
-                                         const BlockVerdicts& verdicts, size_t face_count) {
+                                         std::span<const glm::uvec2> verdicts, size_t face_count) {
     std::vector<uint8_t> out(face_count, 0);
     for (size_t b = 0; b < verdicts.size(); ++b) {
         if (shader::verdictRejected(verdicts[b].y) == 0u) continue;

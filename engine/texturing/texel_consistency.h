@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,18 @@
 
 namespace vktex {
 
+inline constexpr int64_t kEvidenceReduceMinPixels = 2'000'000;
+
+// Where the consensus steps run: on the device (texel_consensus.comp), on the
+// host (resolveConsistencyCpu: the same integers, the same result), or Auto:
+// the host for a CPU Vulkan device, the device otherwise. On lavapipe the
+// shader's small per-block arrays and branches cost ~1 s for the 1.1 M blocks
+// of the 175k-face Sceaux atlas against ~0.1 s on the host's two threads.
+enum class ConsensusPlace { Auto, Device, Host };
+
 struct TexelConsistencyOptions {
     bool enabled = false;
+    ConsensusPlace consensus = ConsensusPlace::Auto;
     // Two photos agree on a block when their log-RGB colours (ln(c + 5/255)
     // per channel) lie within this distance of each other, plus both
     // samples' own tolerances (noise and gradient, below). As the per-face
@@ -46,6 +57,16 @@ struct TexelConsistencyOptions {
     // detail a photo off by this much sees another colour at the same point;
     // each sample's tolerance grows by its colour gradient times this.
     double misregistration_px = 1.0;
+    // The evidence is gathered from the photos at 1 / evidence_reduce of
+    // their size (1 or 2; 0: 2 for photos of at least kEvidenceReduceMinPixels,
+    // 1 below). A second pass over the photos at full size doubles their
+    // decode and raster (on the 175k-face Sceaux mesh, 11 photos of 6 MP:
+    // 0.65 s of decoding and 0.75 s of rasterizing on lavapipe); at half size
+    // each costs a quarter, and a half-size pixel (the mean of 2 x 2) is what
+    // a 4 x 4 texel block at texel scale 1 covers anyway. Tolerances are in
+    // the reduced photo's pixels (the visibility window and the silhouette
+    // guard reach twice as far, so the evidence is the more conservative).
+    int evidence_reduce = 0;
     // Measure exposure again on the evidence (exposureFromEvidence) and hand
     // the correction to the samples. Off with the exposure stage (no colour
     // change asked for).
@@ -57,7 +78,8 @@ struct TexelConsistencyOptions {
 };
 
 // The consistency blocks of one atlas page (kConsistencyBlockSide texels a
-// side, row-major): per block its representative, (face + 1) << 4 | the
+// side, row-major): per block its representative (until resolved: the
+// verdicts carry it on), (face + 1) << 4 | the
 // texel's position in the block (y * 4 + x), or 0 for a block without an
 // owned texel. The representative is the owned texel nearest the block's
 // centre (first in a fixed order), so a face's blocks are sampled inside it.
@@ -96,13 +118,13 @@ struct ConsistencyFaces {
 // 13 %); the evidence leaves the object's blocks out. Histograms of
 // log-unit bins over every page: the result does not depend on the order.
 inline constexpr uint64_t kMinExposureBlocks = 64;
-std::vector<glm::vec3> exposureFromEvidence(const std::vector<const std::vector<uint32_t>*>& slots,
-                                            const std::vector<const BlockVerdicts*>& verdicts,
+std::vector<glm::vec3> exposureFromEvidence(const std::vector<std::span<const uint32_t>>& slots,
+                                            const std::vector<std::span<const glm::uvec2>>& verdicts,
                                             const ConsistencyFaces& faces, size_t photo_count);
 
 // CPU reference of the consensus steps for one page: `slots` holds
 // kConsistencySlots words per block (as the evidence pass wrote them).
-BlockVerdicts resolveConsistencyCpu(const std::vector<uint32_t>& slots, const ConsistencyBlocks& blocks,
+BlockVerdicts resolveConsistencyCpu(std::span<const uint32_t> slots, const ConsistencyBlocks& blocks,
                                     const ConsistencyFaces& faces, int base);
 
 // Runs the consensus on the device, page by page.
@@ -136,7 +158,8 @@ public:
     // measured.
     const std::vector<glm::vec3>& exposureCorrections() const;
     bool resolved() const;
-    const BlockVerdicts& verdicts(size_t page) const;
+    // (The device's buffer, host-visible: one copy.)
+    std::span<const glm::uvec2> verdicts(size_t page) const;
     const vk::BufferView& verdictTexels(size_t page) const;
 
 private:
@@ -170,12 +193,12 @@ struct TexelConsistencyReport {
 // (alpha codes, texturing/atlas_fill.h: the rank of a texel's sampling
 // candidates in `sampled`) and its verdicts.
 void countConsistency(const std::vector<uint32_t>& owner, int width, const std::vector<uint32_t>& texels,
-                      const ConsistencyBlocks& blocks, const BlockVerdicts& verdicts, const ConsistencyFaces& faces,
+                      const ConsistencyBlocks& blocks, std::span<const glm::uvec2> verdicts, const ConsistencyFaces& faces,
                       const TexelCandidates& sampled, TexelConsistencyReport& report);
 
 // Per face, 1 where a texel it owns lies in a block that rejects a photo
 // (the faces whose sampling candidates must include the other photos).
 std::vector<uint8_t> facesWithRejections(const uint32_t* owner, int width, int height, const ConsistencyBlocks& blocks,
-                                         const BlockVerdicts& verdicts, size_t face_count);
+                                         std::span<const glm::uvec2> verdicts, size_t face_count);
 
 }  // namespace vktex

@@ -95,6 +95,12 @@ std::vector<vk::BindingKind> texelBindings(TexelPass pass) {
 
 constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
+// Per tile (CSR over tile indices, empty: none), photos a tile needs beyond
+// its owners' candidates.
+struct TileExtras {
+    std::vector<uint32_t> offsets, photos;
+};
+
 }  // namespace
 
 struct GpuTexelSampler::Impl {
@@ -141,12 +147,13 @@ struct GpuTexelSampler::Impl {
     std::unique_ptr<GpuTexelConsistency> consistency;
     ConsistencyFaces consistency_faces;
     void allocateTexels(Page& page);
-    void buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c,
-                        const TexelCandidates* extended = nullptr, const std::vector<uint8_t>* wide = nullptr);
+    void buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c, const TileExtras* extras = nullptr);
     // Per face, this photo's slot among its checked candidates (consistency test).
     vk::Buffer check_ranks;
     vk::BufferView check_rank_texels;
     size_t extended_faces = 0;
+    // Per photo index, the blocks it gathers consistency evidence for.
+    std::vector<uint64_t> evidence_blocks;
     void setUpConsistency(std::vector<ConsistencyBlocks> blocks);
     uint32_t photo_count = 0;
     bool host_memory = false;  // a CPU device: host-visible memory is what the shaders read anyway
@@ -168,20 +175,22 @@ struct GpuTexelSampler::Impl {
 
 namespace {
 // Per photo, the tiles (index ty * tiles_x + tx, increasing) of tile rows
-// [ty0, ty1) of a page whose owners have the photo among their candidates:
-// `candidates`, or in a tile `wide` marks (when given), `extended`.
+// [ty0, ty1) of a page whose owners have the photo among their candidates, or
+// whose `extras` name it.
 std::vector<std::vector<uint32_t>> tileLists(const uint32_t* owner, int width, int height,
-                                             const TexelCandidates& base, uint32_t photo_count, uint32_t ty0,
-                                             uint32_t ty1, const TexelCandidates* extended = nullptr,
-                                             const std::vector<uint8_t>* wide = nullptr) {
+                                             const TexelCandidates& candidates, uint32_t photo_count, uint32_t ty0,
+                                             uint32_t ty1, const TileExtras* extras = nullptr) {
     std::vector<std::vector<uint32_t>> lists(photo_count);
     std::vector<uint32_t> photos_here;
     const uint32_t tiles_x = tilesAcross(width);
     for (uint32_t ty = ty0; ty < ty1; ++ty) {
         for (uint32_t tx = 0; tx < tiles_x; ++tx) {
             photos_here.clear();
-            const TexelCandidates& candidates =
-                extended && (*wide)[size_t(ty) * tiles_x + tx] != 0 ? *extended : base;
+            if (extras && !extras->offsets.empty()) {
+                const size_t t = size_t(ty) * tiles_x + tx;
+                photos_here.insert(photos_here.end(), extras->photos.begin() + extras->offsets[t],
+                                   extras->photos.begin() + extras->offsets[t + 1]);
+            }
             uint32_t last_owner = AtlasPageMap::kFree;
             const uint32_t y1 = std::min<uint32_t>((ty + 1) * kTile, static_cast<uint32_t>(height));
             const uint32_t x1 = std::min<uint32_t>((tx + 1) * kTile, static_cast<uint32_t>(width));
@@ -232,6 +241,9 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             throw Error(cat("texel sampling: the consistency test needs a chart for each of the ", mesh.faces.size(),
                             " faces, got ", options.chart_of_face.size()));
         consensusBase(options.consistency.base_tolerance);  // validates it
+        if (options.consistency.evidence_reduce < 0 || options.consistency.evidence_reduce > 2)
+            throw Error(cat("texel sampling: the consistency evidence is read at 1/1 or 1/2 of the photo size (or 0: "
+                            "by size), got 1/", options.consistency.evidence_reduce));
         if (!(options.consistency.misregistration_px >= 0.0) || !(options.consistency.misregistration_px <= 16.0))
             throw Error(cat("texel sampling: the misregistration allowance is ", options.consistency.misregistration_px,
                             " pixels; expected 0 to 16"));
@@ -350,7 +362,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         // The tiles each photo works on: with the consistency test, first
         // those of its evidence (the checked candidates), the sampling ones
         // once it is resolved (resolveConsistency).
-        s.buildTileLists(page, owner, options.consistency.enabled ? s.options.checked_candidates : candidates);
+        if (!options.consistency.enabled) s.buildTileLists(page, owner, candidates);
         if (options.consistency.enabled) consistency_blocks.push_back(consistencyBlocks(owner, map.width, map.height));
         std::vector<uint32_t>().swap(map.owner);  // (already gone on a CPU device)
         // The band's keys, the photo and the silhouette map reach the sample
@@ -372,11 +384,12 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         }
         page.compact_set.bindTexelBuffer(shader::kTexelBindingKeys, s.stub_texels);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingPhoto, s.stub_texels);
-        page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
+        // (With the consistency test, the tile lists come at resolveConsistency.)
+        page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tiles.valid() ? page.tile_texels : s.stub_texels);
         page.compact_set.bindBuffer(shader::kTexelBindingWork, s.work);
         page.compact_set.bindBuffer(shader::kTexelBindingFaces, s.faces);
         page.compact_set.bindBuffer(shader::kTexelBindingSilhouette, s.silhouette_stub);
-        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
+        page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles.valid() ? page.tiles : s.silhouette_stub);
         page.set.bindTexelBuffer(shader::kTexelBindingWork, s.work_texels);
         page.set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
         page.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.stub_texels);
@@ -394,14 +407,14 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
 // the result is one thread's). (Re)makes the page's tile buffer to hold the
 // longest list; the descriptor sets are bound to it by the caller.
 void GpuTexelSampler::Impl::buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c,
-                                           const TexelCandidates* extended, const std::vector<uint8_t>* wide) {
+                                           const TileExtras* extras) {
     Impl& s = *this;
     const uint32_t tiles_y = tilesAcross(page.height);
     const uint32_t mid = tiles_y / 2;
     auto lower = std::async(std::launch::async, [&] {
-        return tileLists(owner, page.width, page.height, c, s.photo_count, mid, tiles_y, extended, wide);
+        return tileLists(owner, page.width, page.height, c, s.photo_count, mid, tiles_y, extras);
     });
-    page.tiles_of_photo = tileLists(owner, page.width, page.height, c, s.photo_count, 0, mid, extended, wide);
+    page.tiles_of_photo = tileLists(owner, page.width, page.height, c, s.photo_count, 0, mid, extras);
     std::vector<std::vector<uint32_t>> rest = lower.get();
     for (uint32_t p = 0; p < s.photo_count; ++p)
         page.tiles_of_photo[p].insert(page.tiles_of_photo[p].end(), rest[p].begin(), rest[p].end());
@@ -443,6 +456,15 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
     s.consistency_faces = ConsistencyFaces{&s.options.checked_candidates, &s.options.chart_of_face};
     s.consistency = std::make_unique<GpuTexelConsistency>(s.ctx, std::move(blocks), s.consistency_faces,
                                                           s.options.consistency, s.photo_count);
+    s.evidence_blocks.assign(s.photo_count, 0);
+    const TexelCandidates& checked = s.options.checked_candidates;
+    for (size_t k = 0; k < s.pages.size(); ++k)
+        for (uint32_t rep : s.consistency->blocks(k).reps) {
+            if (rep == 0u) continue;
+            const uint32_t f = (rep >> 4) - 1;
+            const uint32_t n = std::min(checked.offsets[f + 1] - checked.offsets[f], shader::kConsistencySlots);
+            for (uint32_t i = 0; i < n; ++i) ++s.evidence_blocks[checked.photos[checked.offsets[f] + i]];
+        }
     s.evidence_pipeline.emplace(s.ctx, "texel_consistency_sample", texel_consistency_sample_spv,
                                 texelBindings(TexelPass::Evidence), sizeof(TexelSamplePush));
     for (size_t k = 0; k < s.pages.size(); ++k) {
@@ -457,7 +479,7 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
         set.bindBuffer(shader::kTexelBindingTexels, s.silhouette_stub);
         set.bindBuffer(shader::kTexelBindingWork, s.work);
         set.bindBuffer(shader::kTexelBindingWorkCount, s.work_count);
-        set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);
+        set.bindTexelBuffer(shader::kTexelBindingTiles, s.stub_texels);  // the block list, per photo
         set.bindTexelBuffer(shader::kTexelBindingFaces, s.face_map_texels);
         set.bindTexelBuffer(shader::kTexelBindingKeys, s.stub_texels);
         set.bindTexelBuffer(shader::kTexelBindingPhoto, s.stub_texels);
@@ -471,7 +493,21 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
 
 GpuTexelSampler::~GpuTexelSampler() = default;
 
-bool GpuTexelSampler::needsPhoto(uint32_t photo) const { return tilesOfPhoto(photo) > 0; }
+bool GpuTexelSampler::mayNeedPhoto(uint32_t photo) const {
+    const Impl& s = *m_impl;
+    if (!s.consistency || s.consistency->resolved()) return needsPhoto(photo);
+    const auto has = [photo](const TexelCandidates& c) {
+        return std::find(c.photos.begin(), c.photos.end(), photo) != c.photos.end();
+    };
+    return has(s.options.checked_candidates) || has(s.candidates);
+}
+
+bool GpuTexelSampler::needsPhoto(uint32_t photo) const {
+    const Impl& s = *m_impl;
+    if (s.consistency && !s.consistency->resolved())
+        return photo < s.evidence_blocks.size() && s.evidence_blocks[photo] > 0;
+    return tilesOfPhoto(photo) > 0;
+}
 
 uint64_t GpuTexelSampler::tilesOfPhoto(uint32_t photo) const {
     uint64_t n = 0;
@@ -704,17 +740,6 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
                         " outside the ideal frame of ", s.frame_height, " rows"));
     bool map_built = false;
     for (Impl::Page& page : s.pages) {
-        if (s.current_photo >= page.tiles_of_photo.size()) continue;
-        const std::vector<uint32_t>& tiles = page.tiles_of_photo[s.current_photo];
-        if (tiles.empty()) continue;
-        const bool build_map = s.silhouette && !map_built;
-        if (build_map) {
-            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
-                                  static_cast<uint32_t>(s.options.silhouette_px));
-            for (Impl::Page& p : s.pages)
-                p.evidence_set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
-            map_built = true;
-        }
         // The blocks whose representative face checks this photo.
         const ConsistencyBlocks& blocks = s.consistency->blocks(static_cast<size_t>(&page - s.pages.data()));
         const auto* slot_of_face = reinterpret_cast<const uint32_t*>(s.check_ranks.mapped());
@@ -724,6 +749,14 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
             if (rep != 0u && slot_of_face[(rep >> 4) - 1] < shader::kConsistencySlots) listed.push_back(uint32_t(b));
         }
         if (listed.empty()) continue;
+        const bool build_map = s.silhouette && !map_built;
+        if (build_map) {
+            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
+                                  static_cast<uint32_t>(s.options.silhouette_px));
+            for (Impl::Page& p : s.pages)
+                p.evidence_set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
+            map_built = true;
+        }
         const VkDeviceSize list_bytes = listed.size() * sizeof(uint32_t);
         if (!page.evidence_blocks.valid() || page.evidence_blocks.size() < list_bytes) {
             page.evidence_block_texels = vk::BufferView();
@@ -771,11 +804,12 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
     s.consistency->resolve(timer);
     // A texel in a block that rejects a photo may take any of its face's
     // checked candidates (after its own): those faces' candidates are
-    // extended, and the tiles holding such a block list the extra photos
-    // (elsewhere the extension adds no work).
+    // extended, and a tile holding such a block lists the photos its blocks
+    // accepted evidence from (elsewhere the extension adds no work).
     std::vector<std::vector<uint32_t>> owners(s.pages.size());
-    std::vector<std::vector<uint8_t>> wide(s.pages.size());
+    std::vector<TileExtras> extras(s.pages.size());
     std::vector<uint8_t> extend(s.face_count, 0);
+    const TexelCandidates& checked = s.options.checked_candidates;
     for (size_t k = 0; k < s.pages.size(); ++k) {
         Impl::Page& page = s.pages[k];
         const size_t texels = static_cast<size_t>(page.width) * page.height;
@@ -787,20 +821,40 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
             owner = owners[k].data();
         }
         const ConsistencyBlocks& blocks = s.consistency->blocks(k);
-        const BlockVerdicts& verdicts = s.consistency->verdicts(k);
+        const std::span<const glm::uvec2> verdicts = s.consistency->verdicts(k);
         const std::vector<uint8_t> faces =
             facesWithRejections(owner, page.width, page.height, blocks, verdicts, s.face_count);
         for (size_t f = 0; f < faces.size(); ++f) extend[f] |= faces[f];
         const uint32_t tiles_x = tilesAcross(page.width), per_tile = kTile / shader::kConsistencyBlockSide;
-        wide[k].assign(size_t(tiles_x) * tilesAcross(page.height), 0);
-        for (size_t b = 0; b < verdicts.size(); ++b)
-            if (shader::verdictRejected(verdicts[b].y) != 0u)
-                wide[k][(b / blocks.blocks_x / per_tile) * tiles_x + (b % blocks.blocks_x) / per_tile] = 1;
+        const size_t tile_count = size_t(tiles_x) * tilesAcross(page.height);
+        std::vector<std::vector<uint32_t>> wanted;  // per tile with a rejection, the accepted photos
+        std::vector<uint32_t> wanted_of_tile(tile_count, ~0u);
+        for (size_t b = 0; b < verdicts.size(); ++b) {
+            const uint32_t v = verdicts[b].y, rejected = shader::verdictRejected(v);
+            if (rejected == 0u) continue;
+            const size_t t = (b / blocks.blocks_x / per_tile) * tiles_x + (b % blocks.blocks_x) / per_tile;
+            if (wanted_of_tile[t] == ~0u) {
+                wanted_of_tile[t] = uint32_t(wanted.size());
+                wanted.emplace_back();
+            }
+            const uint32_t f = (verdicts[b].x >> 4) - 1, accepted = shader::verdictPresent(v) & ~rejected;
+            for (uint32_t slot = 0; slot < shader::kConsistencySlots; ++slot)
+                if (((accepted >> slot) & 1u) != 0u) wanted[wanted_of_tile[t]].push_back(checked.photos[checked.offsets[f] + slot]);
+        }
+        extras[k].offsets.assign(tile_count + 1, 0);
+        for (size_t t = 0; t < tile_count; ++t) {
+            if (wanted_of_tile[t] != ~0u) {
+                std::vector<uint32_t>& w = wanted[wanted_of_tile[t]];
+                std::sort(w.begin(), w.end());
+                w.erase(std::unique(w.begin(), w.end()), w.end());
+                extras[k].photos.insert(extras[k].photos.end(), w.begin(), w.end());
+            }
+            extras[k].offsets[t + 1] = uint32_t(extras[k].photos.size());
+        }
     }
     TexelCandidates merged;
     merged.offsets.reserve(s.candidates.offsets.size());
     merged.offsets.push_back(0);
-    const TexelCandidates& checked = s.options.checked_candidates;
     for (uint32_t f = 0; f < s.face_count; ++f) {
         const auto own_begin = s.candidates.photos.begin() + s.candidates.offsets[f];
         const auto own_end = s.candidates.photos.begin() + s.candidates.offsets[f + 1];
@@ -816,9 +870,11 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
     }
     for (size_t k = 0; k < s.pages.size(); ++k) {
         Impl::Page& page = s.pages[k];
+        page.evidence_block_texels = vk::BufferView();
+        page.evidence_blocks = vk::Buffer();
         const uint32_t* owner =
             s.host_memory ? reinterpret_cast<const uint32_t*>(page.owner.mapped()) : owners[k].data();
-        s.buildTileLists(page, owner, s.candidates, &merged, &wide[k]);
+        s.buildTileLists(page, owner, s.candidates, &extras[k]);
         std::vector<uint32_t>().swap(owners[k]);
         page.set.bindBuffer(shader::kTexelBindingTiles, page.tiles);
         page.compact_set.bindTexelBuffer(shader::kTexelBindingTiles, page.tile_texels);

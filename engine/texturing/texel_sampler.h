@@ -108,6 +108,10 @@ public:
     // decode, no raster). With the consistency test on, before
     // resolveConsistency: whether the test needs its evidence.
     bool needsPhoto(uint32_t photo) const;
+    // Whether the sampling pass may need the photo once the consistency test
+    // is resolved (any face's checked or sampling candidate: a superset of
+    // needsPhoto then); needsPhoto where the test is off or resolved.
+    bool mayNeedPhoto(uint32_t photo) const;
     // Uploads the photo (8-bit RGBA; alpha 0 = masked) and its parameters.
     void beginPhoto(uint32_t photo, const Photo& image, const Camera& camera, const RasterView& view);
     // Samples the texels whose point projects into this band of the photo's
