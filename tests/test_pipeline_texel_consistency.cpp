@@ -16,6 +16,7 @@
 #include "pipeline/texture_job.h"
 #include "scene/textured_model_read.h"
 #include "support/cli_run.h"
+#include "support/error_text.h"
 #include "support/foreign_occluder_scene.h"
 #include "support/synthetic_scene.h"
 #include "support/texel_check.h"
@@ -114,6 +115,24 @@ TEST_F(TexelConsistencyJob, ABoxInTwoPhotosAndAPoleInAThirdAreNotPaintedOnTheWal
     EXPECT_EQ(tc.cpu_checked_blocks, tc.blocks);
     EXPECT_GT(tc.blocks_with_rejections, 0u);
     for (size_t p = 3; p < tc.changed_per_photo.size(); ++p) EXPECT_EQ(tc.changed_per_photo[p], 0u) << "photo " << p;
+}
+
+// The evidence read from the photos at half size (the default for photos of
+// 2 MP and more; forced here on 320 x 240 photos): the box is found all the
+// same, and the texels still come from the photos at full size.
+TEST_F(TexelConsistencyJob, HalfSizeEvidenceFindsTheBoxToo) {
+    test::TempDir tmp;
+    test::writeSceneDir(test::foreignOccluderWallScene(), tmp.path());
+    TextureJobOptions o = optionsFor(tmp.path(), "half.glb");
+    o.texel_consistency_options.evidence_reduce = 2;
+    WallTexels half;
+    const TextureJobReport report = run(o, half);
+    SCOPED_TRACE(cat("box texels ", half.box, ", wrong ", half.check.wrong, " of ", half.check.checked));
+    EXPECT_EQ(half.box, 0u);
+    EXPECT_LE(half.check.wrong, half.check.checked / 50);
+    EXPECT_GT(report.quality.texel_consistency.changed_texels, 2000u);
+    o.texel_consistency_options.evidence_reduce = 3;
+    EXPECT_NE(test::errorOf([&] { run(o, half); }).find("1/1 or 1/2 of the photo size"), std::string::npos);
 }
 
 // Where the consensus runs changes nothing: the device's shader and the

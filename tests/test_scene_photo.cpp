@@ -2,7 +2,9 @@
 // read back with readPhotoHeader / loadPhoto and compared sample by sample.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -346,4 +348,47 @@ TEST_F(PhotoTest, WriteErrorsNameTheFileAndLeaveNothing) {
                   .find(noDir.string()),
               std::string::npos);
     EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// Halving: each pixel the rounded mean of its 2 x 2 block (a last odd
+// column or row averages what it has), masked where any of its block is.
+TEST_F(PhotoTest, ReducePhotoAveragesBlocksAndKeepsMasks) {
+    vktex::Photo p;
+    p.width = 3;
+    p.height = 3;
+    p.bits = 8;
+    const uint8_t grey[9] = {10, 20, 30, 40, 51, 60, 70, 80, 90};
+    for (int i = 0; i < 9; ++i) p.rgba8.insert(p.rgba8.end(), {grey[i], grey[i], uint8_t(255 - grey[i]), 255});
+    p.rgba8[4 * 5 + 3] = 0;  // pixel (2, 1) masked
+    vktex::reducePhoto(p);
+    ASSERT_EQ(p.width, 2);
+    ASSERT_EQ(p.height, 2);
+    ASSERT_EQ(p.rgba8.size(), 16u);
+    EXPECT_EQ(p.rgba8[0], 30);   // (10 + 20 + 40 + 51 + 2) / 4, rounded
+    EXPECT_EQ(p.rgba8[2], 225);  // 255 minus the same, rounded
+    EXPECT_EQ(p.rgba8[3], 255);
+    EXPECT_EQ(p.rgba8[4], 45);   // the odd column: (30 + 60) / 2
+    EXPECT_EQ(p.rgba8[7], 0);    // its block holds the masked pixel
+    EXPECT_EQ(p.rgba8[8], 75);   // the odd row: (70 + 80) / 2
+    EXPECT_EQ(p.rgba8[12], 90);  // the corner alone
+}
+
+// A JPEG decoded at half size by libjpeg's scaled decode is close to the
+// full decode halved (the scaled inverse DCT is a low-pass of its own);
+// PhotoStream does it for a photo marked reduce = 2.
+TEST_F(PhotoTest, HalfSizeJpegDecodeMatchesTheHalvedFullDecode) {
+    const fs::path jpeg = fs::path(VKTEX_TEST_DATA_DIR) / "sceaux_small" / "images" / "00000.jpg";
+    vktex::Photo full = vktex::loadPhoto(jpeg);
+    const int w = full.width, h = full.height;
+    vktex::reducePhoto(full);
+    vktex::PhotoStream stream({{jpeg, {}, 2}}, false);
+    const vktex::DecodedPhoto half = stream.next();
+    ASSERT_EQ(half.photo.width, (w + 1) / 2);
+    ASSERT_EQ(half.photo.height, (h + 1) / 2);
+    ASSERT_EQ(half.photo.rgba8.size(), full.rgba8.size());
+    double sum = 0;
+    for (size_t i = 0; i < full.rgba8.size(); ++i) sum += std::abs(int(full.rgba8[i]) - int(half.photo.rgba8[i]));
+    EXPECT_LT(sum / double(full.rgba8.size()), 2.5);  // mean absolute difference, 8-bit levels
+    EXPECT_EQ(errorOf([&] { vktex::PhotoStream({{jpeg, {}, 3}}, false).next(); }),
+              jpeg.string() + ": photos decode whole or at half size, not 1/3");
 }

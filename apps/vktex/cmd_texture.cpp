@@ -60,6 +60,7 @@ int runTexture(const ArgList& argv) {
                {"consistency-tolerance", "D",
                 "per-texel test: log-RGB distance two photos may differ by (default 0.3; plus noise and gradient)"},
                {"misregistration", "PX", "per-texel test: photo misregistration allowed, pixels (default 1)"},
+               {"feather", "TEXELS", "where the photo changes inside a chart, blend the colour offset over TEXELS (default 8; 0 off)"},
                {"no-exposure", "", "no per-photo exposure / white-balance gains"},
                {"no-mrf", "", "per-face best photo instead of the MRF view selection (neighbours prefer one photo)"},
                {"silhouette-guard", "PX",
@@ -100,6 +101,9 @@ int runTexture(const ArgList& argv) {
         throw UsageError(cat("--depth-tolerance expects pixels >= 0, got ", options.depth_tolerance_px));
     options.photo_consistency = !args.flag("no-consistency");
     options.texel_consistency = !args.flag("no-texel-consistency");
+    options.feather_band = intOption(args, "feather", options.feather_band);
+    if (options.feather_band < 0 || options.feather_band > 64)
+        throw UsageError(cat("--feather expects 0 .. 64 texels, got ", options.feather_band));
     options.texel_consistency_options.base_tolerance =
         args.number("consistency-tolerance", options.texel_consistency_options.base_tolerance);
     if (!(options.texel_consistency_options.base_tolerance > 0.0) || !(options.texel_consistency_options.base_tolerance <= 4.0))

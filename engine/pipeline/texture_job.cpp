@@ -133,6 +133,8 @@ int devicePageSide(const vk::Context& context, int max_atlas, int bytes_per_texe
 }
 
 void checkOptions(const TextureJobOptions& o) {
+    if (o.feather_band < 0 || o.feather_band > 64)
+        throw Error(cat("--feather expects 0 .. 64 texels, got ", o.feather_band));
     if (o.max_atlas < 64 || o.max_atlas > 65536)
         throw Error(cat("--max-atlas expects a page side of 64 .. 65536 texels, got ", o.max_atlas));
     if (!(o.texel_scale > 0.0) || !(o.texel_scale <= 16.0))
@@ -418,6 +420,8 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     // goes before the largest arrays of the job are allocated.
     selection = ViewSelection();
     std::vector<std::vector<uint32_t>> page_texels;
+    TexelCandidates sampled;  // the sampler's candidates as they stood (the texels' codes rank them)
+    std::vector<FeatherArea> feather_areas;  // per page, where the per-texel test switched photos
     {
         TexelSamplerOptions sampler_options;
         sampler_options.depth_test = !isPerFaceMethod(options.visibility);
@@ -550,6 +554,11 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
                                  quality.texel_consistency);
             }
         }
+        if (options.feather_band > 0 && sampler.consistency()) {
+            sampled = sampler.samplingCandidates();
+            for (size_t k = 0; k < layout.page_sizes.size(); ++k)
+                feather_areas.push_back({sampler.consistency()->blocks(k).blocks_x, sampler.rejectionArea(k)});
+        }
     }
     sample_clock->done();
 
@@ -560,6 +569,21 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
         seam_options.local = options.seam_blend;
         levelSeams(mesh, adjacency, charts, raster, page_texels, seam_options, &quality.seam_levelling);
         quality.seam_levelling_run = true;
+        clock.done();
+    }
+
+    // ---- Colour adjustment: where the per-texel test switched photos inside
+    // a chart, the switch is feathered.
+    if (!feather_areas.empty()) {
+        StageClock clock(report, "feather");
+        PhotoFeatherOptions feather;
+        feather.band = options.feather_band;
+        for (size_t k = 0; k < page_texels.size(); ++k)
+            featherPhotoSwitches(raster.pages[k].owner, raster.pages[k].width, page_texels[k], sampled,
+                                 charts.chart_of_face, feather_areas[k], feather, quality.feather);
+        quality.feather_run = true;
+        sampled = TexelCandidates();
+        std::vector<FeatherArea>().swap(feather_areas);
         clock.done();
     }
 

@@ -17,6 +17,7 @@
 
 #include <glm/glm.hpp>
 
+#include "colour/photo_switch_feather.h"
 #include "colour/seam_levelling.h"
 #include "core/progress.h"
 #include "output/gltf_writer.h"
@@ -76,6 +77,12 @@ struct TextureJobOptions {
     // photo_consistency does (off with it: --no-consistency turns both off).
     bool texel_consistency = true;
     TexelConsistencyOptions texel_consistency_options;
+    // Where the per-texel test changes the photo inside a chart, each side
+    // takes half the local colour offset, fading over this many texels
+    // (colour/photo_switch_feather.h); 0: off. (The sampler's own fallbacks,
+    // where the mesh hides a texel from its chart photo, are left as they
+    // were.)
+    int feather_band = 8;
     bool exposure = true;
     bool mrf = true;
     bool seam_levelling = false;
@@ -141,6 +148,8 @@ struct QualityReport {
     bool seam_levelling_run = false;
     SeamLevellingReport seam_levelling;
     TexelConsistencyReport texel_consistency;
+    bool feather_run = false;
+    PhotoFeatherReport feather;
 };
 
 struct TextureJobReport {

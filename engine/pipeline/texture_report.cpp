@@ -114,6 +114,13 @@ std::string textureReportJson(const TextureJobReport& r) {
         j.beginArray().value(double{g.x}).value(double{g.y}).value(double{g.z}).endArray();
     j.endArray();
     j.endObject();
+    j.key("feather").beginObject();
+    j.key("run").value(q.feather_run);
+    j.key("switch_pairs").value(u(q.feather.switch_pairs));
+    j.key("offsets_applied").value(u(q.feather.offsets_applied));
+    j.key("offsets_skipped").value(u(q.feather.offsets_skipped));
+    j.key("texels_changed").value(u(q.feather.texels_changed));
+    j.endObject();
     const SeamLevellingReport& sl = q.seam_levelling;
     j.key("seam_levelling").beginObject();
     j.key("run").value(q.seam_levelling_run);

@@ -344,48 +344,68 @@ std::vector<glm::vec3> exposureFromEvidence(const std::vector<std::span<const ui
     // not move a median).
     constexpr int kRange = 256;
     constexpr int kBins = 2 * kRange + 1;
-    std::vector<uint32_t> histogram(photo_count * 3 * kBins, 0);
-    std::vector<uint64_t> count(photo_count, 0);
     const std::vector<uint32_t>& table = consistencyLogTable();
-    for (size_t k = 0; k < slots.size(); ++k) {
-        const std::span<const uint32_t> page_slots = slots[k];
-        const std::span<const glm::uvec2> page_verdicts = verdicts[k];
-        if (page_slots.size() != page_verdicts.size() * kSlots)
-            throw Error(cat("texel consistency exposure: page ", k, " has ", page_slots.size(), " evidence slots for ",
-                            page_verdicts.size(), " blocks"));
-        for (size_t b = 0; b < page_verdicts.size(); ++b) {
-            const glm::uvec2 v = page_verdicts[b];
-            const uint32_t status = shader::verdictStatus(v.y);
-            if (v.x == 0u || (status != shader::kBlockAgree && status != shader::kBlockConsensus)) continue;
-            const uint32_t face = (v.x >> 4) - 1;
-            const uint32_t first = faces.checked->offsets[face];
-            const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
-            int sum[3] = {0, 0, 0}, l[kSlots][3] = {};
-            uint32_t agreeing = 0;
-            for (uint32_t i = 0; i < n; ++i) {
-                const uint32_t w = page_slots[b * kSlots + i];
-                if ((w & shader::kSlotPresent) == 0u || ((shader::verdictRejected(v.y) >> i) & 1u) != 0u) continue;
-                for (int c = 0; c < 3; ++c) {
-                    l[i][c] = int(table[(w >> (8 * c)) & 255u]);
-                    sum[c] += l[i][c];
+    for (size_t k = 0; k < slots.size(); ++k)
+        if (slots[k].size() != verdicts[k].size() * kSlots)
+            throw Error(cat("texel consistency exposure: page ", k, " has ", slots[k].size(), " evidence slots for ",
+                            verdicts[k].size(), " blocks"));
+    // Each page's blocks in two fixed halves side by side; the histograms
+    // are counts, so their sum does not depend on the split.
+    struct Counts {
+        std::vector<uint32_t> histogram;
+        std::vector<uint64_t> count;
+    };
+    const auto countHalf = [&](int half) {
+        Counts out{std::vector<uint32_t>(photo_count * 3 * kBins, 0), std::vector<uint64_t>(photo_count, 0)};
+        for (size_t k = 0; k < slots.size(); ++k) {
+            const std::span<const uint32_t> page_slots = slots[k];
+            const std::span<const glm::uvec2> page_verdicts = verdicts[k];
+            const size_t mid = page_verdicts.size() / 2;
+            for (size_t b = half == 0 ? 0 : mid; b < (half == 0 ? mid : page_verdicts.size()); ++b) {
+                const glm::uvec2 v = page_verdicts[b];
+                const uint32_t status = shader::verdictStatus(v.y);
+                if (v.x == 0u || (status != shader::kBlockAgree && status != shader::kBlockConsensus)) continue;
+                const uint32_t face = (v.x >> 4) - 1;
+                const uint32_t first = faces.checked->offsets[face];
+                const uint32_t n = std::min(faces.checked->offsets[face + 1] - first, kSlots);
+                int sum[3] = {0, 0, 0}, l[kSlots][3] = {};
+                uint32_t agreeing = 0;
+                for (uint32_t i = 0; i < n; ++i) {
+                    const uint32_t w = page_slots[b * kSlots + i];
+                    if ((w & shader::kSlotPresent) == 0u || ((shader::verdictRejected(v.y) >> i) & 1u) != 0u) continue;
+                    for (int c = 0; c < 3; ++c) {
+                        l[i][c] = int(table[(w >> (8 * c)) & 255u]);
+                        sum[c] += l[i][c];
+                    }
+                    agreeing |= 1u << i;
                 }
-                agreeing |= 1u << i;
-            }
-            const int others = std::popcount(agreeing) - 1;
-            if (others < 2) continue;
-            for (uint32_t i = 0; i < n; ++i) {
-                if (((agreeing >> i) & 1u) == 0u) continue;
-                const uint32_t p = faces.checked->photos[first + i];
-                if (p >= photo_count) continue;
-                for (int c = 0; c < 3; ++c) {
-                    // l - mean of the others, in log units (rounded towards zero).
-                    const int residual = (others * l[i][c] - (sum[c] - l[i][c])) / others;
-                    ++histogram[(size_t(p) * 3 + size_t(c)) * kBins + size_t(std::clamp(residual, -kRange, kRange) + kRange)];
+                const int others = std::popcount(agreeing) - 1;
+                if (others < 2) continue;
+                for (uint32_t i = 0; i < n; ++i) {
+                    if (((agreeing >> i) & 1u) == 0u) continue;
+                    const uint32_t p = faces.checked->photos[first + i];
+                    if (p >= photo_count) continue;
+                    for (int c = 0; c < 3; ++c) {
+                        // l - mean of the others, in log units (rounded towards zero).
+                        const int residual = (others * l[i][c] - (sum[c] - l[i][c])) / others;
+                        ++out.histogram[(size_t(p) * 3 + size_t(c)) * kBins +
+                                        size_t(std::clamp(residual, -kRange, kRange) + kRange)];
+                    }
+                    ++out.count[p];
                 }
-                ++count[p];
             }
         }
+        return out;
+    };
+    auto second = std::async(std::launch::async, [&] { return countHalf(1); });
+    Counts counts = countHalf(0);
+    {
+        const Counts rest = second.get();
+        for (size_t i = 0; i < counts.histogram.size(); ++i) counts.histogram[i] += rest.histogram[i];
+        for (size_t p = 0; p < photo_count; ++p) counts.count[p] += rest.count[p];
     }
+    const std::vector<uint32_t>& histogram = counts.histogram;
+    const std::vector<uint64_t>& count = counts.count;
     std::vector<glm::vec3> out(photo_count, glm::vec3(1.0f));
     for (size_t p = 0; p < photo_count; ++p) {
         if (count[p] < kMinExposureBlocks) continue;

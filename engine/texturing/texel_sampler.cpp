@@ -121,6 +121,9 @@ struct GpuTexelSampler::Impl {
         vk::DescriptorSet evidence_set;  // the consistency test's evidence pass (test on)
         vk::Buffer evidence_blocks;      // its list of blocks for the current photo
         vk::BufferView evidence_block_texels;
+        // Per photo index, the blocks whose representative face checks it:
+        // blocks_of_photo[offsets[p] .. offsets[p + 1]) (freed at resolve).
+        std::vector<uint32_t> evidence_offsets, blocks_of_photo;
         // Per photo index, the tiles to sample.
         std::vector<std::vector<uint32_t>> tiles_of_photo;
     };
@@ -456,15 +459,31 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
     s.consistency_faces = ConsistencyFaces{&s.options.checked_candidates, &s.options.chart_of_face};
     s.consistency = std::make_unique<GpuTexelConsistency>(s.ctx, std::move(blocks), s.consistency_faces,
                                                           s.options.consistency, s.photo_count);
+    // Per page and photo, the blocks whose representative face checks the
+    // photo (counted, then listed: CSR by photo, blocks ascending).
     s.evidence_blocks.assign(s.photo_count, 0);
     const TexelCandidates& checked = s.options.checked_candidates;
-    for (size_t k = 0; k < s.pages.size(); ++k)
-        for (uint32_t rep : s.consistency->blocks(k).reps) {
-            if (rep == 0u) continue;
-            const uint32_t f = (rep >> 4) - 1;
-            const uint32_t n = std::min(checked.offsets[f + 1] - checked.offsets[f], shader::kConsistencySlots);
-            for (uint32_t i = 0; i < n; ++i) ++s.evidence_blocks[checked.photos[checked.offsets[f] + i]];
+    for (size_t k = 0; k < s.pages.size(); ++k) {
+        const std::vector<uint32_t>& reps = s.consistency->blocks(k).reps;
+        const auto eachChecked = [&](auto visit) {
+            for (size_t b = 0; b < reps.size(); ++b) {
+                if (reps[b] == 0u) continue;
+                const uint32_t f = (reps[b] >> 4) - 1;
+                const uint32_t n = std::min(checked.offsets[f + 1] - checked.offsets[f], shader::kConsistencySlots);
+                for (uint32_t i = 0; i < n; ++i) visit(checked.photos[checked.offsets[f] + i], uint32_t(b));
+            }
+        };
+        Page& page = s.pages[k];
+        page.evidence_offsets.assign(s.photo_count + 1, 0);
+        eachChecked([&](uint32_t p, uint32_t) { ++page.evidence_offsets[p + 1]; });
+        for (uint32_t p = 0; p < s.photo_count; ++p) {
+            s.evidence_blocks[p] += page.evidence_offsets[p + 1];
+            page.evidence_offsets[p + 1] += page.evidence_offsets[p];
         }
+        page.blocks_of_photo.resize(page.evidence_offsets.back());
+        std::vector<uint32_t> cursor(page.evidence_offsets.begin(), page.evidence_offsets.end() - 1);
+        eachChecked([&](uint32_t p, uint32_t b) { page.blocks_of_photo[cursor[p]++] = b; });
+    }
     s.evidence_pipeline.emplace(s.ctx, "texel_consistency_sample", texel_consistency_sample_spv,
                                 texelBindings(TexelPass::Evidence), sizeof(TexelSamplePush));
     for (size_t k = 0; k < s.pages.size(); ++k) {
@@ -741,13 +760,10 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
     bool map_built = false;
     for (Impl::Page& page : s.pages) {
         // The blocks whose representative face checks this photo.
-        const ConsistencyBlocks& blocks = s.consistency->blocks(static_cast<size_t>(&page - s.pages.data()));
-        const auto* slot_of_face = reinterpret_cast<const uint32_t*>(s.check_ranks.mapped());
-        std::vector<uint32_t> listed;
-        for (size_t b = 0; b < blocks.reps.size(); ++b) {
-            const uint32_t rep = blocks.reps[b];
-            if (rep != 0u && slot_of_face[(rep >> 4) - 1] < shader::kConsistencySlots) listed.push_back(uint32_t(b));
-        }
+        if (s.current_photo >= s.photo_count) continue;
+        const std::span<const uint32_t> listed(page.blocks_of_photo.data() + page.evidence_offsets[s.current_photo],
+                                               page.evidence_offsets[s.current_photo + 1] -
+                                                   page.evidence_offsets[s.current_photo]);
         if (listed.empty()) continue;
         const bool build_map = s.silhouette && !map_built;
         if (build_map) {
@@ -872,6 +888,8 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
         Impl::Page& page = s.pages[k];
         page.evidence_block_texels = vk::BufferView();
         page.evidence_blocks = vk::Buffer();
+        std::vector<uint32_t>().swap(page.evidence_offsets);
+        std::vector<uint32_t>().swap(page.blocks_of_photo);
         const uint32_t* owner =
             s.host_memory ? reinterpret_cast<const uint32_t*>(page.owner.mapped()) : owners[k].data();
         s.buildTileLists(page, owner, s.candidates, &extras[k]);
@@ -887,6 +905,22 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
 
 const GpuTexelConsistency* GpuTexelSampler::consistency() const { return m_impl->consistency.get(); }
 size_t GpuTexelSampler::extendedFaces() const { return m_impl->extended_faces; }
+
+std::vector<uint8_t> GpuTexelSampler::rejectionArea(size_t page) const {
+    const Impl& s = *m_impl;
+    if (!s.consistency || !s.consistency->resolved()) return {};
+    const ConsistencyBlocks& blocks = s.consistency->blocks(page);
+    const std::span<const glm::uvec2> verdicts = s.consistency->verdicts(page);
+    const int bw = int(blocks.blocks_x), bh = int(blocks.blocks_y);
+    std::vector<uint8_t> out(verdicts.size(), 0);
+    for (int by = 0; by < bh; ++by)
+        for (int bx = 0; bx < bw; ++bx) {
+            if (shader::verdictRejected(verdicts[size_t(by) * size_t(bw) + size_t(bx)].y) == 0u) continue;
+            for (int y = std::max(by - 1, 0); y <= std::min(by + 1, bh - 1); ++y)
+                for (int x = std::max(bx - 1, 0); x <= std::min(bx + 1, bw - 1); ++x) out[size_t(y) * size_t(bw) + size_t(x)] = 1;
+        }
+    return out;
+}
 const TexelCandidates& GpuTexelSampler::samplingCandidates() const { return m_impl->candidates; }
 const ConsistencyFaces& GpuTexelSampler::consistencyFaces() const { return m_impl->consistency_faces; }
 

@@ -140,6 +140,10 @@ public:
     // Faces whose sampling candidates the consistency test extended to
     // their checked candidates (0 before resolveConsistency).
     size_t extendedFaces() const;
+    // Per consistency block of a page (row-major), 1 where it or an
+    // 8-neighbour rejects a photo: where the test switched photos. Empty
+    // with the test off.
+    std::vector<uint8_t> rejectionArea(size_t page) const;
     // The sampling candidates as they stand (extended by resolveConsistency).
     const TexelCandidates& samplingCandidates() const;
 
