@@ -104,7 +104,41 @@ TEST(CliTexture, ArgumentErrorsAreSpecific) {
                       "nope.jpg"});
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("nope.jpg"), std::string::npos) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out, "--consistency-tolerance",
+                      "0"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--consistency-tolerance expects a log-RGB distance in (0, 4], got 0"), std::string::npos)
+        << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out, "--misregistration", "20"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--misregistration expects 0 .. 16 pixels, got 20"), std::string::npos) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out, "--feather", "-1"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--feather expects 0 .. 64 texels, got -1"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// The per-texel consistency test on the embedded sample: the same model
+// whatever the number of lavapipe threads (the evidence slots are each
+// written once, the consensus is integers), and its report.
+TEST(CliTexture, TheConsistencyTestGivesTheSameModelOnOneThreadOrThree) {
+    test::TempDir tmp;
+    const std::string mesh = (kSample / "scene_mesh.ply").string();
+    const fs::path one = tmp.path() / "one.glb", three = tmp.path() / "three.glb", report = tmp.path() / "r.json";
+    test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", one.string(),
+                                      "--report", report.string(), "--quiet"},
+                                     {"LP_NUM_THREADS=1"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", three.string(), "--quiet"},
+                     {"LP_NUM_THREADS=3"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string a = readText(one), b = readText(three);
+    EXPECT_GT(a.size(), 100000u);
+    EXPECT_TRUE(a == b);
+    const std::string json = readText(report);
+    for (const char* key : {"\"texel_consistency\"", "\"changed_per_photo\"", "\"unverified_texels\"",
+                            "\"disagreement_share\"", "\"texel consistency\"", "\"feather\"", "\"switch_pairs\""})
+        EXPECT_NE(json.find(key), std::string::npos) << key;
 }
 
 }  // namespace

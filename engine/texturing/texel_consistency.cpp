@@ -126,72 +126,97 @@ struct CpuConsensus {
         return bits;
     }
 
-    void step(const std::vector<glm::uvec4>& in, uint32_t which, std::vector<glm::uvec4>& out) const {
-        out.resize(in.size());
-        forRows([&](size_t y0, size_t y1) { stepRows(in, which, y0, y1, out); });
+    // One step (pair, speck or grow) over the blocks it can change only:
+    // every other block keeps its state (a pair step changes only
+    // kBlockPair blocks, a speck step only blocks that reject, a grow step
+    // only blocks beside one that rejects). The new states are computed from
+    // the old ones first and written after, as the shader's separate
+    // dispatches do.
+    void step(std::vector<glm::uvec4>& state, uint32_t which) const {
+        std::vector<size_t> visit;
+        const int bw = int(blocks.blocks_x), bh = int(blocks.blocks_y);
+        if (which == shader::kConsensusStepGrow) {
+            std::vector<uint8_t> marked(state.size(), 0);
+            for (size_t b = 0; b < state.size(); ++b) {
+                if (state[b].x == 0u || shader::verdictRejected(state[b].y) == 0u) continue;
+                const int bx = int(b % blocks.blocks_x), by = int(b / blocks.blocks_x);
+                for (int y = std::max(by - 1, 0); y <= std::min(by + 1, bh - 1); ++y)
+                    for (int x = std::max(bx - 1, 0); x <= std::min(bx + 1, bw - 1); ++x)
+                        marked[size_t(y) * blocks.blocks_x + size_t(x)] = 1;
+            }
+            for (size_t b = 0; b < state.size(); ++b)
+                if (marked[b] != 0) visit.push_back(b);
+        } else {
+            for (size_t b = 0; b < state.size(); ++b) {
+                const uint32_t v = state[b].y;
+                if (state[b].x == 0u) continue;
+                if (which == shader::kConsensusStepPair ? shader::verdictStatus(v) == shader::kBlockPair
+                                                        : shader::verdictRejected(v) != 0u)
+                    visit.push_back(b);
+            }
+        }
+        std::vector<glm::uvec4> changed(visit.size());
+        for (size_t i = 0; i < visit.size(); ++i) changed[i] = stepBlock(state, which, visit[i]);
+        for (size_t i = 0; i < visit.size(); ++i) state[visit[i]] = changed[i];
     }
 
-    void stepRows(const std::vector<glm::uvec4>& in, uint32_t which, size_t y0, size_t y1,
-                  std::vector<glm::uvec4>& out) const {
+    glm::uvec4 stepBlock(const std::vector<glm::uvec4>& in, uint32_t which, size_t b) const {
         const int reach = shader::kPairReachBlocks;
         const int bw = int(blocks.blocks_x), bh = int(blocks.blocks_y);
-        for (size_t b = y0 * blocks.blocks_x; b < y1 * blocks.blocks_x; ++b) {
-            glm::uvec4 state = in[b];
-            out[b] = state;
-            if (state.x == 0u) continue;
-            const int bx = int(b % blocks.blocks_x), by = int(b / blocks.blocks_x);
-            uint32_t rejected = shader::verdictRejected(state.y);
-            if (which == shader::kConsensusStepPair) {
-                if (shader::verdictStatus(state.y) != shader::kBlockPair) continue;
-                const uint32_t chart = chartOf(faceOf(state.x));
-                int sr = 0, sg = 0, sb = 0, n = 0;
-                for (int dy = -reach; dy <= reach; ++dy)
-                    for (int dx = -reach; dx <= reach; ++dx) {
-                        const int x = bx + dx, y = by + dy;
-                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
-                        const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
-                        if (o.x == 0u || !shader::verifiedBlock(o.y) || chartOf(faceOf(o.x)) != chart) continue;
-                        sr += shader::packedLow16(o.z);
-                        sg += shader::packedHigh16(o.z);
-                        sb += shader::packedLow16(o.w);
-                        ++n;
-                    }
-                if (n > 0) rejected = shader::pairRejection(decode(b), sr / n, sg / n, sb / n);
-            } else if (which == shader::kConsensusStepSpeck) {
-                if (rejected == 0u) continue;
-                const uint32_t face = faceOf(state.x), chart = chartOf(face);
-                for (uint32_t slot = 0; slot < kSlots; ++slot) {
-                    if (((rejected >> slot) & 1u) == 0u) continue;
-                    const uint32_t p = faces.checked->photos[faces.checked->offsets[face] + slot];
-                    if (!anyNeighbourRejects(in, bx, by, chart, p)) rejected &= ~(1u << slot);
+        glm::uvec4 state = in[b];
+        if (state.x == 0u) return state;
+        const int bx = int(b % blocks.blocks_x), by = int(b / blocks.blocks_x);
+        uint32_t rejected = shader::verdictRejected(state.y);
+        if (which == shader::kConsensusStepPair) {
+            if (shader::verdictStatus(state.y) != shader::kBlockPair) return state;
+            const uint32_t chart = chartOf(faceOf(state.x));
+            int sr = 0, sg = 0, sb = 0, n = 0;
+            for (int dy = -reach; dy <= reach; ++dy)
+                for (int dx = -reach; dx <= reach; ++dx) {
+                    const int x = bx + dx, y = by + dy;
+                    if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
+                    const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
+                    if (o.x == 0u || !shader::verifiedBlock(o.y) || chartOf(faceOf(o.x)) != chart) continue;
+                    sr += shader::packedLow16(o.z);
+                    sg += shader::packedHigh16(o.z);
+                    sb += shader::packedLow16(o.w);
+                    ++n;
                 }
-            } else {
-                // Each photo a same-chart neighbour rejects, among this face's
-                // checked candidates (texel_consensus.comp reads the same).
-                uint32_t grown = rejected;
-                const uint32_t face = faceOf(state.x);
-                uint32_t chart = ~0u;
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int x = bx + dx, y = by + dy;
-                        if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
-                        const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
-                        const uint32_t theirs = shader::verdictRejected(o.y);
-                        if (o.x == 0u || theirs == 0u) continue;
-                        if (chart == ~0u) chart = chartOf(face);
-                        if (chartOf(faceOf(o.x)) != chart) continue;
-                        const uint32_t first = faces.checked->offsets[faceOf(o.x)];
-                        for (uint32_t slot = 0; slot < kSlots; ++slot) {
-                            if (((theirs >> slot) & 1u) == 0u) continue;
-                            const uint32_t mine = slotOfPhoto(face, faces.checked->photos[first + slot]);
-                            if (mine < kSlots) grown |= 1u << mine;
-                        }
-                    }
-                if (grown != rejected && (shader::verdictPresent(state.y) & ~grown) != 0u) rejected = grown;
+            if (n > 0) rejected = shader::pairRejection(decode(b), sr / n, sg / n, sb / n);
+        } else if (which == shader::kConsensusStepSpeck) {
+            if (rejected == 0u) return state;
+            const uint32_t face = faceOf(state.x), chart = chartOf(face);
+            for (uint32_t slot = 0; slot < kSlots; ++slot) {
+                if (((rejected >> slot) & 1u) == 0u) continue;
+                const uint32_t p = faces.checked->photos[faces.checked->offsets[face] + slot];
+                if (!anyNeighbourRejects(in, bx, by, chart, p)) rejected &= ~(1u << slot);
             }
-            state.y = shader::withRejected(state.y, rejected);
-            out[b] = state;
+        } else {
+            // Each photo a same-chart neighbour rejects, among this face's
+            // checked candidates (texel_consensus.comp reads the same).
+            uint32_t grown = rejected;
+            const uint32_t face = faceOf(state.x);
+            uint32_t chart = ~0u;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int x = bx + dx, y = by + dy;
+                    if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= bw || y >= bh) continue;
+                    const glm::uvec4& o = in[size_t(y) * blocks.blocks_x + size_t(x)];
+                    const uint32_t theirs = shader::verdictRejected(o.y);
+                    if (o.x == 0u || theirs == 0u) continue;
+                    if (chart == ~0u) chart = chartOf(face);
+                    if (chartOf(faceOf(o.x)) != chart) continue;
+                    const uint32_t first = faces.checked->offsets[faceOf(o.x)];
+                    for (uint32_t slot = 0; slot < kSlots; ++slot) {
+                        if (((theirs >> slot) & 1u) == 0u) continue;
+                        const uint32_t mine = slotOfPhoto(face, faces.checked->photos[first + slot]);
+                        if (mine < kSlots) grown |= 1u << mine;
+                    }
+                }
+            if (grown != rejected && (shader::verdictPresent(state.y) & ~grown) != 0u) rejected = grown;
         }
+        state.y = shader::withRejected(state.y, rejected);
+        return state;
     }
 };
 
@@ -325,12 +350,12 @@ BlockVerdicts resolveConsistencyCpu(std::span<const uint32_t> slots, const Consi
         throw Error(cat("texel consistency: expected ", blocks.reps.size() * kSlots, " evidence slots, got ",
                         slots.size()));
     const CpuConsensus c{slots, blocks, faces, base};
-    std::vector<glm::uvec4> a = c.vote(), b;
-    c.step(a, shader::kConsensusStepPair, b);
-    c.step(b, shader::kConsensusStepSpeck, a);
-    c.step(a, shader::kConsensusStepGrow, b);
-    BlockVerdicts out(b.size());
-    for (size_t i = 0; i < b.size(); ++i) out[i] = glm::uvec2(b[i].x, b[i].y);
+    std::vector<glm::uvec4> state = c.vote();
+    c.step(state, shader::kConsensusStepPair);
+    c.step(state, shader::kConsensusStepSpeck);
+    c.step(state, shader::kConsensusStepGrow);
+    BlockVerdicts out(state.size());
+    for (size_t i = 0; i < state.size(); ++i) out[i] = glm::uvec2(state[i].x, state[i].y);
     return out;
 }
 
@@ -509,16 +534,6 @@ const vk::Buffer& GpuTexelConsistency::slots(size_t page) const { return m_impl-
 const vk::BufferView& GpuTexelConsistency::repTexels(size_t page) const { return m_impl->pages.at(page).rep_texels; }
 bool GpuTexelConsistency::resolved() const { return m_impl->resolved; }
 uint64_t GpuTexelConsistency::cpuCheckedBlocks() const { return m_impl->cpu_checked; }
-
-std::vector<uint32_t> GpuTexelConsistency::downloadSlots(size_t page) const {
-    const Impl& s = *m_impl;
-    const Impl::Page& p = s.pages.at(page);
-    if (!p.slots.valid()) throw Error("texel consistency: the evidence is gone once resolved");
-    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
-    p.slots.invalidate();
-    const auto* src = reinterpret_cast<const uint32_t*>(p.slots.mapped());
-    return std::vector<uint32_t>(src, src + p.blocks.reps.size() * kSlots);
-}
 
 // The consensus steps of one page on the device (texel_consensus.comp).
 BlockVerdicts GpuTexelConsistency::Impl::resolveOnDevice(Page& page, vk::GpuTimer* timer) {

@@ -143,8 +143,6 @@ public:
     // The evidence pass's bindings (kTexelBindingSlots, kTexelBindingReps).
     const vk::Buffer& slots(size_t page) const;
     const vk::BufferView& repTexels(size_t page) const;
-    // The evidence as written so far (tests; before resolve()).
-    std::vector<uint32_t> downloadSlots(size_t page) const;
 
     // Steps 2-4 on the device; afterwards the slots are gone and verdicts()
     // holds each page's result, also on the device (verdictTexels, R32G32_UINT).

@@ -150,13 +150,21 @@ struct GpuTexelSampler::Impl {
     std::unique_ptr<GpuTexelConsistency> consistency;
     ConsistencyFaces consistency_faces;
     void allocateTexels(Page& page);
+    // Shared by sampleBand and gatherConsistency: the band's bounds, the
+    // band's silhouette map (built once per photo, before the first page
+    // that needs it, into the sample or the evidence sets), the band's keys
+    // in a set, and the push constants of a page and band.
+    void checkBand(const RasterBand& band, const char* call) const;
+    void buildSilhouetteMap(const RasterBand& band, bool evidence);
+    void bindBandKeys(vk::DescriptorSet& set, const vk::Buffer& keys, const RasterBand& band);
+    TexelSamplePush bandPush(const Page& page, const RasterBand& band) const;
     void buildTileLists(Page& page, const uint32_t* owner, const TexelCandidates& c, const TileExtras* extras = nullptr);
     // Per face, this photo's slot among its checked candidates (consistency test).
     vk::Buffer check_ranks;
     vk::BufferView check_rank_texels;
     size_t extended_faces = 0;
     // Per photo index, the blocks it gathers consistency evidence for.
-    std::vector<uint64_t> evidence_blocks;
+    std::vector<uint64_t> evidence_block_count;
     void setUpConsistency(std::vector<ConsistencyBlocks> blocks);
     uint32_t photo_count = 0;
     bool host_memory = false;  // a CPU device: host-visible memory is what the shaders read anyway
@@ -461,7 +469,7 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
                                                           s.options.consistency, s.photo_count);
     // Per page and photo, the blocks whose representative face checks the
     // photo (counted, then listed: CSR by photo, blocks ascending).
-    s.evidence_blocks.assign(s.photo_count, 0);
+    s.evidence_block_count.assign(s.photo_count, 0);
     const TexelCandidates& checked = s.options.checked_candidates;
     for (size_t k = 0; k < s.pages.size(); ++k) {
         const std::vector<uint32_t>& reps = s.consistency->blocks(k).reps;
@@ -477,7 +485,7 @@ void GpuTexelSampler::Impl::setUpConsistency(std::vector<ConsistencyBlocks> bloc
         page.evidence_offsets.assign(s.photo_count + 1, 0);
         eachChecked([&](uint32_t p, uint32_t) { ++page.evidence_offsets[p + 1]; });
         for (uint32_t p = 0; p < s.photo_count; ++p) {
-            s.evidence_blocks[p] += page.evidence_offsets[p + 1];
+            s.evidence_block_count[p] += page.evidence_offsets[p + 1];
             page.evidence_offsets[p + 1] += page.evidence_offsets[p];
         }
         page.blocks_of_photo.resize(page.evidence_offsets.back());
@@ -524,7 +532,7 @@ bool GpuTexelSampler::mayNeedPhoto(uint32_t photo) const {
 bool GpuTexelSampler::needsPhoto(uint32_t photo) const {
     const Impl& s = *m_impl;
     if (s.consistency && !s.consistency->resolved())
-        return photo < s.evidence_blocks.size() && s.evidence_blocks[photo] > 0;
+        return photo < s.evidence_block_count.size() && s.evidence_block_count[photo] > 0;
     return tilesOfPhoto(photo) > 0;
 }
 
@@ -654,8 +662,7 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
                    (s.options.bicubic ? shader::kTexelFlagBicubic : 0u);
     params.silhouette_px = std::max(0, s.options.silhouette_px);
     // The consistency evidence's tolerance: this photo's noise, the allowance.
-    const bool gathering = s.consistency && !s.consistency->resolved();
-    if (gathering) {
+    if (evidence) {
         const double noise = estimatePhotoNoise(
             std::span<const uint32_t>(reinterpret_cast<const uint32_t*>(s.photo.mapped()),
                                       static_cast<size_t>(image.width) * static_cast<size_t>(image.height)),
@@ -671,12 +678,37 @@ void GpuTexelSampler::beginPhoto(uint32_t photo_index, const Photo& image, const
     s.photo_open = true;
 }
 
+void GpuTexelSampler::Impl::checkBand(const RasterBand& band, const char* call) const {
+    if (!photo_open) throw Error(cat("texel sampling: ", call, " called without beginPhoto"));
+    if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > frame_height)
+        throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
+                        " outside the ideal frame of ", frame_height, " rows"));
+}
+
+void GpuTexelSampler::Impl::buildSilhouetteMap(const RasterBand& band, bool evidence) {
+    silhouette->prepare(static_cast<uint32_t>(frame_width), static_cast<uint32_t>(band.height),
+                        static_cast<uint32_t>(options.silhouette_px));
+    for (Page& p : pages) (evidence ? p.evidence_set : p.set).bindTexelBuffer(shader::kTexelBindingSilhouette, silhouette->mapTexels());
+}
+
+void GpuTexelSampler::Impl::bindBandKeys(vk::DescriptorSet& set, const vk::Buffer& keys, const RasterBand& band) {
+    const VkDeviceSize key_bytes = VkDeviceSize(band.height) * VkDeviceSize(frame_width) * sizeof(uint64_t);
+    set.bindTexelBuffer(shader::kTexelBindingKeys, keys_view.view(ctx, keys, VK_FORMAT_R32G32_UINT, key_bytes, "texel keys"));
+}
+
+TexelSamplePush GpuTexelSampler::Impl::bandPush(const Page& page, const RasterBand& band) const {
+    TexelSamplePush push{};
+    push.page_width = static_cast<uint32_t>(page.width);
+    push.page_height = static_cast<uint32_t>(page.height);
+    push.tiles_x = tilesAcross(page.width);
+    push.band_y0 = static_cast<uint32_t>(band.y0);
+    push.band_rows = static_cast<uint32_t>(band.height);
+    return push;
+}
+
 void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band, vk::GpuTimer* timer) {
     Impl& s = *m_impl;
-    if (!s.photo_open) throw Error("texel sampling: sampleBand called without beginPhoto");
-    if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
-        throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
-                        " outside the ideal frame of ", s.frame_height, " rows"));
+    s.checkBand(band, "sampleBand");
     if (s.consistency && !s.consistency->resolved())
         throw Error("texel sampling: sampleBand called before the consistency test was resolved");
     bool map_built = false;
@@ -688,23 +720,12 @@ void GpuTexelSampler::sampleBand(const vk::Buffer& keys, const RasterBand& band,
         if (tiles.empty()) continue;
         // The band's silhouette map, once, before the first page that needs this photo.
         const bool build_map = s.silhouette && !map_built;
-        if (build_map) {
-            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
-                                  static_cast<uint32_t>(s.options.silhouette_px));
-            for (Impl::Page& p : s.pages) p.set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
-            map_built = true;
-        }
+        if (build_map) s.buildSilhouetteMap(band, false);
+        map_built = map_built || build_map;
         std::memcpy(page.tiles.mapped(), tiles.data(), tiles.size() * sizeof(uint32_t));
         page.tiles.flush();
-        const VkDeviceSize key_bytes = VkDeviceSize(band.height) * VkDeviceSize(s.frame_width) * sizeof(uint64_t);
-        page.set.bindTexelBuffer(shader::kTexelBindingKeys,
-                                 s.keys_view.view(s.ctx, keys, VK_FORMAT_R32G32_UINT, key_bytes, "texel keys"));
-        TexelSamplePush push{};
-        push.page_width = static_cast<uint32_t>(page.width);
-        push.page_height = static_cast<uint32_t>(page.height);
-        push.tiles_x = tilesAcross(page.width);
-        push.band_y0 = static_cast<uint32_t>(band.y0);
-        push.band_rows = static_cast<uint32_t>(band.height);
+        s.bindBandKeys(page.set, keys, band);
+        TexelSamplePush push = s.bandPush(page, band);
         auto grid = [](uint32_t groups) {
             const uint32_t x = std::min<uint32_t>(groups, 65535u);
             return std::pair<uint32_t, uint32_t>(x, (groups + x - 1) / x);
@@ -753,10 +774,7 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
     Impl& s = *m_impl;
     if (!s.consistency) throw Error("texel sampling: gatherConsistency called with the consistency test off");
     if (s.consistency->resolved()) throw Error("texel sampling: gatherConsistency called after resolveConsistency");
-    if (!s.photo_open) throw Error("texel sampling: gatherConsistency called without beginPhoto");
-    if (band.height <= 0 || band.y0 < 0 || band.y0 + band.height > s.frame_height)
-        throw Error(cat("texel sampling: band rows ", band.y0, " .. ", band.y0 + band.height - 1,
-                        " outside the ideal frame of ", s.frame_height, " rows"));
+    s.checkBand(band, "gatherConsistency");
     bool map_built = false;
     for (Impl::Page& page : s.pages) {
         // The blocks whose representative face checks this photo.
@@ -766,13 +784,8 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
                                                    page.evidence_offsets[s.current_photo]);
         if (listed.empty()) continue;
         const bool build_map = s.silhouette && !map_built;
-        if (build_map) {
-            s.silhouette->prepare(static_cast<uint32_t>(s.frame_width), static_cast<uint32_t>(band.height),
-                                  static_cast<uint32_t>(s.options.silhouette_px));
-            for (Impl::Page& p : s.pages)
-                p.evidence_set.bindTexelBuffer(shader::kTexelBindingSilhouette, s.silhouette->mapTexels());
-            map_built = true;
-        }
+        if (build_map) s.buildSilhouetteMap(band, true);
+        map_built = map_built || build_map;
         const VkDeviceSize list_bytes = listed.size() * sizeof(uint32_t);
         if (!page.evidence_blocks.valid() || page.evidence_blocks.size() < list_bytes) {
             page.evidence_block_texels = vk::BufferView();
@@ -784,15 +797,8 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
         }
         std::memcpy(page.evidence_blocks.mapped(), listed.data(), list_bytes);
         page.evidence_blocks.flush(0, list_bytes);
-        const VkDeviceSize key_bytes = VkDeviceSize(band.height) * VkDeviceSize(s.frame_width) * sizeof(uint64_t);
-        page.evidence_set.bindTexelBuffer(shader::kTexelBindingKeys,
-                                          s.keys_view.view(s.ctx, keys, VK_FORMAT_R32G32_UINT, key_bytes, "texel keys"));
-        TexelSamplePush push{};
-        push.page_width = static_cast<uint32_t>(page.width);
-        push.page_height = static_cast<uint32_t>(page.height);
-        push.tiles_x = tilesAcross(page.width);
-        push.band_y0 = static_cast<uint32_t>(band.y0);
-        push.band_rows = static_cast<uint32_t>(band.height);
+        s.bindBandKeys(page.evidence_set, keys, band);
+        TexelSamplePush push = s.bandPush(page, band);
         push.tile_offset = 0;
         push.tile_count = static_cast<uint32_t>(listed.size());
         const uint32_t groups = vk::groupCount(listed.size(), shader::kConsistencyGroupSize);

@@ -13,20 +13,6 @@
 namespace vktex::test {
 namespace {
 
-// The 12 triangles of the box [lo, hi] (the renderer takes either winding).
-Mesh boxMesh(const glm::dvec3& lo, const glm::dvec3& hi) {
-    Mesh m;
-    for (uint32_t i = 0; i < 8; ++i)
-        m.positions.emplace_back((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
-    constexpr uint32_t kSides[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                       {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-    for (const auto& q : kSides) {
-        m.faces.emplace_back(q[0], q[1], q[2]);
-        m.faces.emplace_back(q[0], q[2], q[3]);
-    }
-    return m;
-}
-
 SyntheticScene wallScene() {
     SyntheticScene s;
     s.mesh.positions = {{-kWallHalfWidth, 0.0, 0.0}, {kWallHalfWidth, 0.0, 0.0}, {kWallHalfWidth, 0.0, kWallHeight},

@@ -15,20 +15,6 @@ namespace {
 constexpr glm::dvec3 kPostLo{0.4, -0.6, 0.0}, kPostHi{0.6, -0.4, 2.4};
 constexpr glm::dvec3 kFrontRightCentre{1.05, -4.4, 1.45};
 
-// The 12 triangles of the box [lo, hi] (the renderer and castRay take either winding).
-Mesh boxMesh(const glm::dvec3& lo, const glm::dvec3& hi) {
-    Mesh m;
-    for (uint32_t i = 0; i < 8; ++i)  // corner bits (x, y, z) = (i & 1, i & 2, i & 4)
-        m.positions.emplace_back((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
-    constexpr uint32_t kSides[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                       {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-    for (const auto& q : kSides) {
-        m.faces.emplace_back(q[0], q[1], q[2]);
-        m.faces.emplace_back(q[0], q[2], q[3]);
-    }
-    return m;
-}
-
 }  // namespace
 
 SyntheticScene lampPostScene() {

@@ -261,6 +261,12 @@ Pose lookAtPose(const glm::dvec3& centre, const glm::dvec3& target, double roll_
 }
 Camera syntheticCamera(uint32_t id, bool opencv_distortion) { return photoCamera(id, opencv_distortion); }
 
+Mesh boxMesh(const glm::dvec3& lo, const glm::dvec3& hi) {
+    Mesh m;
+    addBox(m, lo, hi, std::nullopt);
+    return m;
+}
+
 glm::vec3 checkerAlbedo(const glm::dvec3& world) {
     const auto ix = cellIndex(world.x), iy = cellIndex(world.y), iz = cellIndex(world.z);
     // Two's-complement wrap of the indices is fine: only distinctness matters.

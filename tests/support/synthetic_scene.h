@@ -74,6 +74,8 @@ double checkerEdgeDistance(const glm::dvec3& world);
 // roll_deg about the viewing direction.
 Camera syntheticCamera(uint32_t id, bool opencv_distortion);
 Pose lookAtPose(const glm::dvec3& centre, const glm::dvec3& target, double roll_deg = 0.0);
+// The 12 triangles of the box [lo, hi] (for occluders: the renderer takes either winding).
+Mesh boxMesh(const glm::dvec3& lo, const glm::dvec3& hi);
 
 // --- wallWithColumnScene ----------------------------------------------------
 // Faces 0, 1: the wall, x in [-2, 2], z in [0, 3], plane y = 0, facing -Y (the
