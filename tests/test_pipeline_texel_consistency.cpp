@@ -102,8 +102,8 @@ TEST_F(TexelConsistencyJob, ABoxInTwoPhotosAndAPoleInAThirdAreNotPaintedOnTheWal
     EXPECT_LT(on.check.wrong * 4, off.check.wrong);
     EXPECT_GT(on.check.psnr(), off.check.psnr() + 3.0);
     // The report: photos 0 and 1 lost texels, photo 2 (the pole) too where
-    // both show the box, the others none; the GPU consensus was checked
-    // against the CPU's.
+    // both show the box, the others none; the GPU evidence and consensus
+    // were checked against the CPU's.
     ASSERT_TRUE(tc.run);
     EXPECT_FALSE(off_report.quality.texel_consistency.run);
     ASSERT_GE(tc.changed_per_photo.size(), 3u);
@@ -114,6 +114,11 @@ TEST_F(TexelConsistencyJob, ABoxInTwoPhotosAndAPoleInAThirdAreNotPaintedOnTheWal
     EXPECT_GT(tc.disagreement_texels, 0u);
     EXPECT_EQ(tc.cpu_checked_blocks, tc.blocks);
     EXPECT_GT(tc.blocks_with_rejections, 0u);
+    // The evidence pass against its CPU reference (texturing/evidence_cpu.h).
+    SCOPED_TRACE(cat("evidence: ", tc.evidence_check.exact, " of ", tc.evidence_check.samples, " samples to the bit, ",
+                     tc.evidence_check.presence_differs, " differ in presence"));
+    EXPECT_GT(tc.evidence_check.samples, 20000u);
+    EXPECT_EQ(tc.evidence_check.exact, tc.evidence_check.samples);  // on lavapipe, to the bit (35472 of 35472)
     for (size_t p = 3; p < tc.changed_per_photo.size(); ++p) EXPECT_EQ(tc.changed_per_photo[p], 0u) << "photo " << p;
 }
 

@@ -547,6 +547,7 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
             page_texels.push_back(sampler.downloadPage(k));
             if (const GpuTexelConsistency* c = sampler.consistency()) {
                 quality.texel_consistency.cpu_checked_blocks = c->cpuCheckedBlocks();
+                quality.texel_consistency.evidence_check = sampler.evidenceCheck();
                 quality.texel_consistency.extended_faces = sampler.extendedFaces();
                 quality.texel_consistency.exposure_corrections = c->exposureCorrections();
                 countConsistency(raster.pages[k].owner, raster.pages[k].width, page_texels.back(), c->blocks(k),

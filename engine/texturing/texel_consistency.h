@@ -71,9 +71,10 @@ struct TexelConsistencyOptions {
     // the correction to the samples. Off with the exposure stage (no colour
     // change asked for).
     bool correct_exposure = true;
-    // Check the device's consensus against the CPU reference
-    // (resolveConsistencyCpu) on every page, and fail with the first block
-    // that differs: for tests and for a driver one does not trust yet.
+    // Check the device's evidence (evidence_cpu.h) and consensus
+    // (resolveConsistencyCpu) against their CPU references on every page, and
+    // fail with the first block that differs: for tests and for a driver one
+    // does not trust yet.
     bool cpu_check = false;
 };
 
@@ -165,6 +166,13 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
+// The evidence pass compared with its CPU reference (cpu_check): samples
+// compared, equal to the bit, and whose presence differed (float rounding at
+// a pixel boundary; colours and tolerances may differ by one step).
+struct EvidenceCheck {
+    uint64_t samples = 0, exact = 0, presence_differs = 0;
+};
+
 // What the test did, for the report. Texel counts are of owned texels.
 struct TexelConsistencyReport {
     bool run = false;
@@ -181,6 +189,7 @@ struct TexelConsistencyReport {
     std::vector<uint64_t> changed_per_photo;
     uint64_t blocks = 0, blocks_with_rejections = 0;
     uint64_t cpu_checked_blocks = 0;  // TexelConsistencyOptions::cpu_check
+    EvidenceCheck evidence_check;
     // Per photo index, the exposure correction measured on the evidence
     // (exposureFromEvidence), applied on top of the per-face gains.
     std::vector<glm::vec3> exposure_corrections;

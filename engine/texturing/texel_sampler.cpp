@@ -14,6 +14,7 @@
 #include "spv/texel_sample_spv.h"
 #include "texel_consistency_shared.h"
 #include "texel_sample_shared.h"
+#include "texturing/evidence_cpu.h"
 #include "texturing/photo_noise.h"
 #include "texturing/silhouette_map.h"
 #include "visibility/face_stats_cpu.h"
@@ -165,6 +166,11 @@ struct GpuTexelSampler::Impl {
     size_t extended_faces = 0;
     // Per photo index, the blocks it gathers consistency evidence for.
     std::vector<uint64_t> evidence_block_count;
+    // consistency.cpu_check: the face maps kept on the host, and what the
+    // comparison of the evidence with its CPU reference found.
+    std::vector<TexelFaceGpu> host_face_maps;
+    EvidenceCheck evidence_check;
+    void checkEvidence(size_t page, const std::span<const uint32_t> listed, const vk::Buffer& keys, const RasterBand& band);
     void setUpConsistency(std::vector<ConsistencyBlocks> blocks);
     uint32_t photo_count = 0;
     bool host_memory = false;  // a CPU device: host-visible memory is what the shaders read anyway
@@ -307,6 +313,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
             for (int k = 0; k < 3; ++k) s.face_points[f][k] = mesh.positions[mesh.faces[f][k]] - raster_mesh.origin;
     }
     const VkDeviceSize map_bytes = maps.size() * sizeof(TexelFaceGpu);
+    if (options.consistency.enabled && options.consistency.cpu_check) s.host_face_maps = maps;
     s.faces = vk::Buffer(s.ctx, map_bytes, kStorage | kTexels | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                          vk::MemoryKind::DeviceLocal, "texel face maps");
     vk::upload(s.ctx, s.faces, maps.data(), map_bytes);
@@ -816,7 +823,61 @@ void GpuTexelSampler::gatherConsistency(const vk::Buffer& keys, const RasterBand
             s.evidence_pipeline->dispatch(cmd, gx, gy);
             if (timer) timer->end(cmd, "consistency evidence");
         });
+        if (s.options.consistency.cpu_check) s.checkEvidence(static_cast<size_t>(&page - s.pages.data()), listed, keys, band);
     }
+}
+
+// The device's evidence of one photo and band against its CPU reference
+// (texturing/evidence_cpu.h): presence must match, colours and tolerances
+// within one step (float rounding); a block whose point lies in another
+// band is that band's. Throws vktex::Error naming the first block that
+// differs by more, or when presence differs for more than 1 in 1000.
+void GpuTexelSampler::Impl::checkEvidence(size_t k, const std::span<const uint32_t> listed, const vk::Buffer& keys,
+                                          const RasterBand& band) {
+    Impl& s = *this;
+    const std::vector<uint64_t> band_keys =
+        vk::downloadVector<uint64_t>(s.ctx, keys, size_t(band.height) * size_t(s.frame_width));
+    s.ctx.submitAndWait([&](VkCommandBuffer cmd) { vk::deviceToHostBarrier(cmd); });
+    const vk::Buffer& slots = s.consistency->slots(k);
+    slots.invalidate();
+    const auto* device = reinterpret_cast<const uint32_t*>(slots.mapped());
+    TexelPhotoParams photo_params{};
+    std::memcpy(&photo_params, s.params.mapped(), sizeof(photo_params));
+    const auto* slot_of_face = reinterpret_cast<const uint32_t*>(s.check_ranks.mapped());
+    const std::span<const uint32_t> photo_pixels(reinterpret_cast<const uint32_t*>(s.photo.mapped()),
+                                                 size_t(photo_params.photo_width) * photo_params.photo_height);
+    const EvidenceBand evidence_band{band_keys, uint32_t(band.y0), uint32_t(band.height)};
+    const ConsistencyBlocks& blocks = s.consistency->blocks(k);
+    constexpr uint32_t kSide = shader::kConsistencyBlockSide;
+    for (uint32_t b : listed) {
+        const uint32_t rep = blocks.reps[b];
+        const uint32_t face = (rep >> 4) - 1, slot = slot_of_face[face];
+        const uint32_t tx = (b % blocks.blocks_x) * kSide + (rep & 3u), ty = (b / blocks.blocks_x) * kSide + ((rep >> 2) & 3u);
+        bool other_band = false;
+        const uint32_t want = evidenceSampleCpu(s.host_face_maps[face], face, tx, ty, photo_params, evidence_band, photo_pixels,
+                                                other_band);
+        if (other_band) continue;
+        const uint32_t got = device[size_t(b) * shader::kConsistencySlots + slot];
+        ++s.evidence_check.samples;
+        if (got == want) {
+            ++s.evidence_check.exact;
+            continue;
+        }
+        if ((got & shader::kSlotPresent) != (want & shader::kSlotPresent)) {
+            ++s.evidence_check.presence_differs;
+            continue;
+        }
+        for (int c = 0; c < 4; ++c) {
+            const int g = int((got >> (8 * c)) & (c == 3 ? 0x7Fu : 0xFFu)), w = int((want >> (8 * c)) & (c == 3 ? 0x7Fu : 0xFFu));
+            if (std::abs(g - w) > 1)
+                throw Error(cat("texel consistency: evidence of block ", b, " (page ", k, ", photo ", s.current_photo,
+                                "): the device wrote ", got, ", the CPU reference ", want, " (byte ", c,
+                                " differs by more than one step)"));
+        }
+    }
+    if (s.evidence_check.presence_differs * 1000 > s.evidence_check.samples + 1000)
+        throw Error(cat("texel consistency: the device's evidence and the CPU reference's differ in presence for ",
+                        s.evidence_check.presence_differs, " of ", s.evidence_check.samples, " samples"));
 }
 
 void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
@@ -911,6 +972,7 @@ void GpuTexelSampler::resolveConsistency(vk::GpuTimer* timer) {
 
 const GpuTexelConsistency* GpuTexelSampler::consistency() const { return m_impl->consistency.get(); }
 size_t GpuTexelSampler::extendedFaces() const { return m_impl->extended_faces; }
+EvidenceCheck GpuTexelSampler::evidenceCheck() const { return m_impl->evidence_check; }
 
 std::vector<uint8_t> GpuTexelSampler::rejectionArea(size_t page) const {
     const Impl& s = *m_impl;

@@ -140,6 +140,8 @@ public:
     // Faces whose sampling candidates the consistency test extended to
     // their checked candidates (0 before resolveConsistency).
     size_t extendedFaces() const;
+    // With consistency.cpu_check: the evidence compared with its CPU reference.
+    EvidenceCheck evidenceCheck() const;
     // Per consistency block of a page (row-major), 1 where it or an
     // 8-neighbour rejects a photo: where the test switched photos. Empty
     // with the test off.
