@@ -386,7 +386,9 @@ std::vector<glm::vec3> exposureFromEvidence(const std::vector<std::span<const ui
             const std::span<const uint32_t> page_slots = slots[k];
             const std::span<const glm::uvec2> page_verdicts = verdicts[k];
             const size_t mid = page_verdicts.size() / 2;
+            const size_t stride = page_verdicts.size() >= kExposureSubsampleFrom ? kExposureBlockStride : 1;
             for (size_t b = half == 0 ? 0 : mid; b < (half == 0 ? mid : page_verdicts.size()); ++b) {
+                if (b % stride != 0) continue;
                 const glm::uvec2 v = page_verdicts[b];
                 const uint32_t status = shader::verdictStatus(v.y);
                 if (v.x == 0u || (status != shader::kBlockAgree && status != shader::kBlockConsensus)) continue;

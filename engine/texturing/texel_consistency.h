@@ -117,8 +117,16 @@ struct ConsistencyFaces {
 // from faces' mean colours, which a foreign object over part of a big face
 // biases (a magenta box over a fifth of a wall shifts its photo's gain by
 // 13 %); the evidence leaves the object's blocks out. Histograms of
-// log-unit bins over every page: the result does not depend on the order.
+// log-unit bins over every page (large pages subsampled, below): the result
+// does not depend on the order.
 inline constexpr uint64_t kMinExposureBlocks = 64;
+// Pages of at least kExposureSubsampleFrom blocks are measured on every
+// kExposureBlockStride-th block (raster order): a median needs far fewer than
+// the 1.1 M blocks of the 175k-face Sceaux atlas (a quarter of them leaves tens
+// of thousands per photo), and each block costs a histogram update per photo
+// and channel.
+inline constexpr size_t kExposureSubsampleFrom = 262144;
+inline constexpr size_t kExposureBlockStride = 4;
 std::vector<glm::vec3> exposureFromEvidence(const std::vector<std::span<const uint32_t>>& slots,
                                             const std::vector<std::span<const glm::uvec2>>& verdicts,
                                             const ConsistencyFaces& faces, size_t photo_count);
