@@ -3,6 +3,7 @@
 // in a temp dir (tiny PNG photos, hand-written COLMAP text); the real sceaux
 // scene and the embedded half-size sample are checked at the end.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -165,6 +166,29 @@ TEST_F(SceneLayoutTest, MissingPhotoWarnsWithItsNameAndTheRestAreFound) {
     EXPECT_NE(rec.warnings[0].find("missing"), std::string::npos) << rec.warnings[0];
     EXPECT_NE(rec.warnings[1].find("1 of 3 photos missing or unreadable"), std::string::npos)
         << rec.warnings[1];
+}
+
+// Issue 18, defect 4: a FIFO named like a photo blocked the header probe
+// forever, a link to /dev/zero fed it without end. Both are skipped with a
+// warning naming them, at once.
+TEST_F(SceneLayoutTest, PhotosThatAreNotRegularFilesAreSkippedWithoutReadingThem) {
+    makeScene(dir_ / "sparse");
+    fs::remove(dir_ / "images" / "b.png");
+    ASSERT_EQ(mkfifo((dir_ / "images" / "b.png").c_str(), 0600), 0);
+    fs::remove(dir_ / "images" / "c.png");
+    fs::create_symlink("/dev/zero", dir_ / "images" / "c.png");
+    WarningRecorder rec;
+    const vktex::Scene s = vktex::loadScene(options());
+    ASSERT_EQ(s.photos.size(), 3u);
+    EXPECT_TRUE(s.photos[0].found);
+    EXPECT_FALSE(s.photos[1].found);
+    EXPECT_FALSE(s.photos[2].found);
+    ASSERT_EQ(rec.warnings.size(), 3u);
+    EXPECT_NE(rec.warnings[0].find((dir_ / "images" / "b.png").string() + " is not a regular file"), std::string::npos)
+        << rec.warnings[0];
+    EXPECT_NE(rec.warnings[1].find((dir_ / "images" / "c.png").string() + " is not a regular file"), std::string::npos)
+        << rec.warnings[1];
+    EXPECT_NE(rec.warnings[2].find("2 of 3 photos missing or unreadable"), std::string::npos) << rec.warnings[2];
 }
 
 TEST_F(SceneLayoutTest, UnreadablePhotoWarnsWithNameAndReason) {

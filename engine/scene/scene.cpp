@@ -27,6 +27,13 @@ bool probePhoto(const ScenePhoto& photo, const Camera& camera, PhotoHeader& head
         log::warn(cat("photo ", photo.path.string(), " is missing; its view is skipped"));
         return false;
     }
+    // A FIFO would block the header probe forever and a link to a device
+    // (/dev/zero) would feed it without end: only regular files are read.
+    if (!fs::is_regular_file(photo.path, ec)) {
+        log::warn(cat("photo ", photo.path.string(),
+                      " is not a regular file (a folder, a FIFO or a device); its view is skipped"));
+        return false;
+    }
     try {
         header = readPhotoHeader(photo.path);
     } catch (const Error& e) {
