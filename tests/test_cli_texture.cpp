@@ -118,6 +118,25 @@ TEST(CliTexture, ArgumentErrorsAreSpecific) {
     EXPECT_FALSE(fs::exists(out));
 }
 
+// Issue 18, defect 5: an output that is an input or another output is a
+// usage error before any work, and nothing is overwritten.
+TEST(CliTexture, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {
+    test::TempDir tmp;
+    const fs::path mesh = tmp.path() / "mesh.ply", out = tmp.path() / "x.glb";
+    fs::copy_file(kSample / "scene_mesh.ply", mesh);
+    const std::string before = readText(mesh);
+    test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh.string(), "--out",
+                                      (tmp.path() / "." / "mesh.ply").string()});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("is the same file as --mesh"), std::string::npos) << r.err;
+    EXPECT_EQ(readText(mesh), before);
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh.string(), "--out", out.string(), "--report",
+                      out.string()});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--report " + out.string() + " is the same file as --out"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
 // The per-texel consistency test on the embedded sample: the same model
 // whatever the number of lavapipe threads (the evidence slots are each
 // written once, the consensus is integers), and its report.

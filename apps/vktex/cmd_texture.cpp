@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "cli.h"
 #include "commands.h"
@@ -14,6 +16,8 @@
 #include "vk/context.h"
 
 namespace vktex::cli {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -147,6 +151,31 @@ int runTexture(const ArgList& argv) {
     if (auto excluded = args.value("exclude-photo")) options.exclude_photos = splitList(*excluded);
     options.cull_back_faces = args.flag("cull-back-faces");
     options.prefetch_photos = !args.flag("no-prefetch");
+
+    // Up front: no output may be an input or another output (issue 18,
+    // defect 5: --report equal to --out replaced the model with the JSON,
+    // --out equal to --mesh overwrote the input).
+    {
+        std::vector<std::pair<std::string, fs::path>> outputs = {{"--out", options.output}};
+        if (auto path = args.value("report")) outputs.emplace_back("--report", *path);
+        const std::vector<std::pair<std::string, fs::path>> inputs = {{"--mesh", options.mesh}};
+        const auto same = [](const fs::path& a, const fs::path& b) {
+            std::error_code ec;
+            if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+            return fs::weakly_canonical(fs::absolute(a), ec) == fs::weakly_canonical(fs::absolute(b), ec);
+        };
+        for (size_t i = 0; i < outputs.size(); ++i) {
+            for (const auto& [flag, input] : inputs)
+                if (same(outputs[i].second, input))
+                    throw UsageError(cat(outputs[i].first, " ", outputs[i].second.string(), " is the same file as ", flag,
+                                         " ", input.string(), ": it would be overwritten"));
+            for (size_t j = i + 1; j < outputs.size(); ++j)
+                if (same(outputs[i].second, outputs[j].second))
+                    throw UsageError(cat(outputs[j].first, " ", outputs[j].second.string(), " is the same file as ",
+                                         outputs[i].first, " ", outputs[i].second.string(),
+                                         ": one output would replace the other"));
+        }
+    }
 
     vk::Context context(vk::ContextOptions{args.flag("validate"), args.value("device").value_or("")});
     ProgressLine progress(!args.flag("quiet"));
