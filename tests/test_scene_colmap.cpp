@@ -199,6 +199,9 @@ TEST(ColmapText, ImageErrorsNameFileAndLine) {
               imgs + ":5: image 1 references CAMERA_ID 9, which " + camerasTxt(dir) + " does not define");
     EXPECT_EQ(textError(dir, withImage("1 1 0 0 0 0 0 0 1 a.jpg\n\n1 1 0 0 0 0 0 0 1 b.jpg\n\n")),
               imgs + ":7: duplicate IMAGE_ID 1 (first defined on line 5)");
+    // Issue 18, defect 6: two entries naming one photo (two poses) were both used.
+    EXPECT_EQ(textError(dir, withImage("1 1 0 0 0 0 0 0 1 a.jpg\n\n2 1 0 0 0 0 0 0 1 a.jpg\n\n")),
+              imgs + ":7: image 2 names the photo 'a.jpg' that line 5 already gave a pose");
     EXPECT_EQ(textError(dir, withImage("x 1 0 0 0 0 0 0 1 a.jpg\n\n")),
               imgs + ":5: expected IMAGE_ID as an unsigned 32-bit integer, got 'x'");
     // A missing POINTS2D line makes the next image line its points line.
@@ -439,6 +442,15 @@ TEST(ColmapBinary, BadRecordsNameFileRecordAndOffset) {
     putImage(images, 3, NAN, 1, "a.jpg", 0);
     writeFile(imgs, images.data);
     EXPECT_CONTAINS(errorOf([&] { readColmapBinary(dir.path()); }), "non-finite");
+    // Issue 18, defect 6: two records naming one photo.
+    images = Bytes();
+    images.put<uint64_t>(2);
+    putImage(images, 3, 1.0, 1, "a.jpg", 0);
+    putImage(images, 4, 1.0, 1, "a.jpg", 0);
+    writeFile(imgs, images.data);
+    EXPECT_CONTAINS(errorOf([&] { readColmapBinary(dir.path()); }),
+                    ": image 4 names the photo 'a.jpg' that record 1 already gave a pose");
+    EXPECT_CONTAINS(errorOf([&] { readColmapBinary(dir.path()); }), imgs + ": image record 2 of 2");
 }
 
 TEST(ColmapBinary, WarnsAboutTrailingBytes) {

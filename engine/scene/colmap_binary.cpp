@@ -9,6 +9,7 @@
 #include <climits>
 #include <cstring>
 #include <fstream>
+#include <string>
 #include <unordered_map>
 
 namespace vktex {
@@ -157,6 +158,7 @@ void readImages(const std::filesystem::path& path, const std::string& cameras_na
     file.checkCount(count, kMinImageRecordBytes, "image count");
     model.images.reserve(count);
     std::unordered_map<uint32_t, uint64_t> first_record;
+    std::unordered_map<std::string, uint64_t> first_name;
     for (uint64_t i = 0; i < count; ++i) {
         file.setRecord(cat("image record ", i + 1, " of ", count));
         ColmapImage image;
@@ -181,6 +183,11 @@ void readImages(const std::filesystem::path& path, const std::string& cameras_na
                           cameras_name, " does not define"));
         const auto [it, inserted] = first_record.emplace(image.id, i + 1);
         if (!inserted) file.fail(cat("duplicate IMAGE_ID ", image.id, " (first in record ", it->second, ")"));
+        // One photo with two poses would be projected from both.
+        const auto [named, fresh] = first_name.emplace(image.name, i + 1);
+        if (!fresh)
+            file.fail(cat("image ", image.id, " names the photo '", image.name, "' that record ", named->second,
+                          " already gave a pose"));
         model.images.push_back(std::move(image));
     }
     warnTrailing(file);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <string_view>
+#include <string>
 #include <unordered_map>
 
 namespace vktex {
@@ -209,6 +210,7 @@ void checkPointsLine(const TextFile& file, std::string_view line, uint32_t image
 void readImages(const std::filesystem::path& path, const std::string& cameras_name, ColmapModel& model) {
     TextFile file(path);
     std::unordered_map<uint32_t, int> first_line;
+    std::unordered_map<std::string, int> first_name;
     std::string line;
     while (file.nextData(line)) {
         ColmapImage image = parseImage(file, line, model, cameras_name);
@@ -216,6 +218,11 @@ void readImages(const std::filesystem::path& path, const std::string& cameras_na
         if (!inserted)
             throw Error(cat(file.where(), ": duplicate IMAGE_ID ", image.id, " (first defined on line ",
                             it->second, ")"));
+        // One photo with two poses would be projected from both.
+        const auto [named, fresh] = first_name.emplace(image.name, file.line());
+        if (!fresh)
+            throw Error(cat(file.where(), ": image ", image.id, " names the photo '", image.name,
+                            "' that line ", named->second, " already gave a pose"));
         const int image_line = file.line();
         // The POINTS2D line follows unconditionally, even when it is empty.
         if (file.next(line)) checkPointsLine(file, line, image.id, image_line);

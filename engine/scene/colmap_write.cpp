@@ -9,6 +9,7 @@
 #include <charconv>
 #include <fstream>
 #include <set>
+#include <string>
 #include <string_view>
 #include <system_error>
 
@@ -33,9 +34,11 @@ void validateForWriting(const ColmapModel& model, const fs::path& dir) {
         }
     }
     std::set<uint32_t> image_ids;
+    std::set<std::string> image_names;
     for (const ColmapImage& image : model.images) {
         const std::string what = cat(prefix, "image ", image.id, " (", image.name, "): ");
         if (!image_ids.insert(image.id).second) throw Error(cat(what, "duplicate image id"));
+        if (!image_names.insert(image.name).second) throw Error(cat(what, "another image names the same photo"));
         if (!model.findCamera(image.camera_id))
             throw Error(cat(what, "references camera ", image.camera_id, ", which the model does not contain"));
         const std::string_view name = image.name;
