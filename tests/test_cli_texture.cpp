@@ -118,6 +118,24 @@ TEST(CliTexture, ArgumentErrorsAreSpecific) {
     EXPECT_FALSE(fs::exists(out));
 }
 
+// Issue 18, defect 2: a mesh that no photo sees (here far from every camera,
+// as a mesh in another coordinate frame would be) is an error, and no model is
+// written; an older one stays.
+TEST(CliTexture, AMeshNoPhotoSeesIsAnErrorAndWritesNothing) {
+    test::TempDir tmp;
+    const fs::path mesh = tmp.path() / "far.ply", out = tmp.path() / "far.glb";
+    std::ofstream(mesh) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                           "100000 100000 100000\n100001 100000 100000\n100000 100001 100000\n3 0 1 2\n";
+    std::ofstream(out) << "older";
+    const test::CliResult r =
+        test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh.string(), "--out", out.string()});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("no photo textured any part of the mesh (1 faces, 11 photos found)"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(readText(out), "older");
+}
+
 // Issue 18, defect 5: an output that is an input or another output is a
 // usage error before any work, and nothing is overwritten.
 TEST(CliTexture, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {

@@ -609,6 +609,19 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     }
     paintFlatBlocks(charts, layout, face_colours, pages);
     fill_clock.done();
+    // Nothing from the photos (issue 18, defect 2: a mesh in another frame
+    // than the cameras, masks that exclude everything, an absurd distortion
+    // gave exit 0 and a grey model): an error, and nothing is written.
+    if (report.fill.sampled_texels == 0)
+        throw Error(cat("no photo textured any part of the mesh (", report.faces, " faces, ", report.photos_found,
+                        " photos found): check that the mesh and the cameras share one coordinate frame, the "
+                        "masks, and the cameras' distortion; nothing was written"));
+    // Little from them: a warning with the figures.
+    const size_t with_photo = report.faces_textured + report.faces_partial;
+    if (with_photo * 10 < report.faces)
+        report.warnings.push_back(cat("only ", with_photo, " of ", report.faces,
+                                      " faces got photo texels (under 10 %): check that the mesh and the cameras "
+                                      "share one coordinate frame, and the masks"));
 
     // ---- Output.
     StageClock out_clock(report, "output");
