@@ -129,7 +129,7 @@ TEST(CliTexture, AMeshNoPhotoSeesIsAnErrorAndWritesNothing) {
                            "100000 100000 100000\n100001 100000 100000\n100000 100001 100000\n3 0 1 2\n";
     std::ofstream(out) << "older";
     const test::CliResult r =
-        test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh.string(), "--out", out.string()});
+        test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh.string(), "--out", out.string(), "--validate"});
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("no photo textured any part of the mesh (1 faces, 11 photos found)"), std::string::npos)
         << r.err;
@@ -163,10 +163,11 @@ TEST(CliTexture, TheConsistencyTestGivesTheSameModelOnOneThreadOrThree) {
     const std::string mesh = (kSample / "scene_mesh.ply").string();
     const fs::path one = tmp.path() / "one.glb", three = tmp.path() / "three.glb", report = tmp.path() / "r.json";
     test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", one.string(),
-                                      "--report", report.string(), "--quiet"},
+                                      "--report", report.string(), "--quiet", "--validate"},
                                      {"LP_NUM_THREADS=1"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", three.string(), "--quiet"},
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", three.string(), "--quiet",
+                      "--validate"},
                      {"LP_NUM_THREADS=3"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string a = readText(one), b = readText(three);
