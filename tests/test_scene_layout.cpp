@@ -259,6 +259,26 @@ TEST_F(SceneLayoutTest, AbsoluteImageNameIsAnError) {
     EXPECT_NE(msg.find("image 2 has name '/etc/b.png'"), std::string::npos) << msg;
 }
 
+// Issue 18, defect 10: a name that climbs out of the photo folder was opened.
+// A subfolder inside it, even through "..", is fine.
+TEST_F(SceneLayoutTest, ImageNamesThatLeaveThePhotoFolderAreErrors) {
+    for (const char* bad : {"../../../../etc/passwd", "sub/../../b.png", ".."}) {
+        writeModel(dir_ / "sparse", {"a.png", bad});
+        writePhoto(dir_ / "images" / "a.png", kCamW, kCamH);
+        const std::string msg = errorOf([&] { vktex::loadScene(options()); });
+        EXPECT_NE(msg.find(std::string("image 2 has name '") + bad + "', expected a path relative to the photo "
+                           "directory and inside it"),
+                  std::string::npos)
+            << msg;
+    }
+    writeModel(dir_ / "sparse", {"a.png", "sub/x/../b.png"});
+    fs::create_directories(dir_ / "images" / "sub");
+    writePhoto(dir_ / "images" / "sub" / "b.png", kCamW, kCamH);
+    const vktex::Scene s = vktex::loadScene(options());
+    ASSERT_EQ(s.photos.size(), 2u);
+    EXPECT_TRUE(s.photos[1].found);
+}
+
 // ---- real data --------------------------------------------------------------
 
 namespace {

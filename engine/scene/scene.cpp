@@ -89,13 +89,16 @@ Scene loadScene(const SceneOptions& options) {
     for (size_t i = 0; i < scene.model.images.size(); ++i) {
         const ColmapImage& image = scene.model.images[i];
         const fs::path name(image.name);
-        // images_dir / "/abs" would silently drop images_dir.
-        if (name.empty() || name.is_absolute())
+        // images_dir / "/abs" would silently drop images_dir, and a name
+        // that climbs out of it ("../../etc/passwd") would open any file
+        // (issue 18, defect 10): subfolders inside it are fine.
+        const fs::path inside = name.lexically_normal();
+        if (name.empty() || name.is_absolute() || inside.empty() || *inside.begin() == "..")
             throw Error(cat(scene.sparse_dir.string(), ": image ", image.id, " has name '",
-                            image.name, "', expected a path relative to the photo directory"));
+                            image.name, "', expected a path relative to the photo directory and inside it"));
         ScenePhoto photo;
         photo.image_index = i;
-        photo.path = scene.images_dir / name;
+        photo.path = scene.images_dir / inside;
         PhotoHeader header;
         photo.found = probePhoto(photo, scene.model.cameraOf(image), header);
         if (photo.found) {
@@ -103,7 +106,7 @@ Scene loadScene(const SceneOptions& options) {
             photo.height = header.height;
         }
         if (!scene.masks_dir.empty()) {
-            fs::path mask = scene.masks_dir / name;
+            fs::path mask = scene.masks_dir / inside;
             mask += ".png";
             if (fs::is_regular_file(mask, ec)) photo.mask_path = mask;
         }
