@@ -468,7 +468,7 @@ TEST(ColmapBinary, WarnsAboutTrailingBytes) {
     EXPECT_CONTAINS(warnings[0], "images.bin: ignoring 3 bytes after the last record");
 }
 
-TEST(ColmapModel, ReadPrefersTextThenBinary) {
+TEST(ColmapModel, ReadsTextOrBinaryAndBothOnlyWhenTheyAgree) {
     TempDir dir;
     EXPECT_EQ(errorOf([&] { readColmapModel(dir.path()); }),
               "no COLMAP sparse model in " + dir.path().string() +
@@ -477,10 +477,24 @@ TEST(ColmapModel, ReadPrefersTextThenBinary) {
     ColmapModel bin = sampleModel();
     writeColmapBinary(bin, dir.path());
     EXPECT_EQ(readColmapModel(dir.path()), bin);
+    // Issue 18, defect 7: both in one folder. The same model is read (from
+    // the text files); models that disagree are an error naming the folder
+    // and the first difference.
+    writeColmapText(bin, dir.path());
+    EXPECT_EQ(readColmapModel(dir.path()), bin);
     ColmapModel txt = sampleModel();
     txt.images.pop_back();
     writeColmapText(txt, dir.path());
-    EXPECT_EQ(readColmapModel(dir.path()), txt);
+    EXPECT_EQ(errorOf([&] { readColmapModel(dir.path()); }),
+              dir.path().string() + " holds a text model (cameras.txt, images.txt) and a binary one (cameras.bin, "
+                                    "images.bin) that disagree (" +
+                  std::to_string(txt.images.size()) + " images against " + std::to_string(bin.images.size()) +
+                  "); remove the one that is out of date");
+    txt = sampleModel();
+    txt.images[0].pose.translation.x += 0.5;
+    writeColmapText(txt, dir.path());
+    EXPECT_NE(errorOf([&] { readColmapModel(dir.path()); }).find("(image " + std::to_string(txt.images[0].id)),
+              std::string::npos);
 }
 
 // ---- Real data: ../shared/scenes/sceaux/sparse (text export of COLMAP) ----
