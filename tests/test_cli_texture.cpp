@@ -136,6 +136,31 @@ TEST(CliTexture, AMeshNoPhotoSeesIsAnErrorAndWritesNothing) {
     EXPECT_EQ(readText(out), "older");
 }
 
+// Issue 18, defect 8: a folder at --out's name, and a --report whose folder is
+// missing, were found only after all the work (the model already written in
+// the second case). Both are errors before any work now, and nothing is written.
+TEST(CliTexture, OutputPlacesAreCheckedBeforeAnyWork) {
+    test::TempDir tmp;
+    const std::string mesh = (kSample / "scene_mesh.ply").string();
+    fs::create_directories(tmp.path() / "d.glb");
+    test::CliResult r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out",
+                                      (tmp.path() / "d.glb").string()});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("output " + (tmp.path() / "d.glb").string() + " is a folder; expected a file name"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("visibility"), std::string::npos) << r.err;  // no stage ran
+    const fs::path out = tmp.path() / "x.glb", report = tmp.path() / "none" / "r.json";
+    r = test::runCli({"texture", "--scene", kSample.string(), "--mesh", mesh, "--out", out.string(), "--report",
+                      report.string()});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("--report " + report.string() + ": folder " + (tmp.path() / "none").string() +
+                         " does not exist"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
 // Issue 18, defect 5: an output that is an input or another output is a
 // usage error before any work, and nothing is overwritten.
 TEST(CliTexture, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {

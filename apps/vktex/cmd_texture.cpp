@@ -177,6 +177,17 @@ int runTexture(const ArgList& argv) {
         }
     }
 
+    // The report's place, up front too: it was found wrong only after the
+    // model had been written (issue 18, defect 8).
+    if (auto path = args.value("report")) {
+        const fs::path report_path(*path), folder = report_path.parent_path();
+        std::error_code ec;
+        if (!folder.empty() && !fs::is_directory(folder, ec))
+            throw Error(cat("--report ", report_path.string(), ": folder ", folder.string(), " does not exist"));
+        if (fs::is_directory(report_path, ec))
+            throw Error(cat("--report ", report_path.string(), " is a folder; expected a file name"));
+    }
+
     vk::Context context(vk::ContextOptions{args.flag("validate"), args.value("device").value_or("")});
     ProgressLine progress(!args.flag("quiet"));
     const TextureJobReport report = runTextureJob(context, options, progress);

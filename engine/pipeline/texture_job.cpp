@@ -225,6 +225,10 @@ TextureJobReport runTextureJob(vk::Context& context, const TextureJobOptions& op
     const std::filesystem::path out_dir = options.output.parent_path();
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
         throw Error(cat("output folder ", out_dir.string(), " does not exist"));
+    // A folder at the output's own name was found only after all the work,
+    // when the finished file could not be renamed over it (issue 18, defect 8).
+    if (std::filesystem::is_directory(options.output, ec))
+        throw Error(cat("output ", options.output.string(), " is a folder; expected a file name"));
 
     // ---- Scene I/O.
     StageClock load_clock(report, "load");
