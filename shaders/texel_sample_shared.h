@@ -180,6 +180,12 @@ static_assert(sizeof(TexelSamplePush) == 32);
 VKTEX_FN uint texelCode(bool strict, uint rank) {
     return strict ? kTexelStrictBase - rank : kTexelLenientBase - rank;
 }
+// The candidate rank an alpha code of a sampled texel (code >= 2) stands for.
+VKTEX_FN uint texelCodeRank(uint code) {
+    if (code > kTexelLenientBase) return kTexelStrictBase - code;
+    if (code > kTexelRejectedBase) return kTexelLenientBase - code;
+    return kTexelRejectedBase - code;
+}
 // ... and of a sample from a photo the consistency test rejected there.
 VKTEX_FN uint texelCodeChecked(bool strict, bool rejected, uint rank) {
     return rejected ? kTexelRejectedBase - rank : texelCode(strict, rank);

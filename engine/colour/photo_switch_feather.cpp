@@ -36,10 +36,7 @@ uint32_t texelPhoto(uint32_t owner, uint32_t texel, const TexelCandidates& sampl
     if (owner == AtlasPageMap::kFree) return ~0u;
     const uint32_t code = texel >> 24;
     if (code <= shader::kTexelUnsampled) return ~0u;
-    uint32_t rank = 0;
-    if (code > shader::kTexelLenientBase) rank = shader::kTexelStrictBase - code;
-    else if (code > shader::kTexelRejectedBase) rank = shader::kTexelLenientBase - code;
-    else rank = shader::kTexelRejectedBase - code;
+    const uint32_t rank = shader::texelCodeRank(code);
     const uint32_t face = owner - 1;
     if (face + 1 >= sampled.offsets.size()) return ~0u;
     const uint32_t first = sampled.offsets[face];

@@ -139,13 +139,7 @@ void checkOptions(const TextureJobOptions& o) {
         throw Error(cat("--max-atlas expects a page side of 64 .. 65536 texels, got ", o.max_atlas));
     if (!(o.texel_scale > 0.0) || !(o.texel_scale <= 16.0))
         throw Error(cat("--texel-scale expects a value in (0, 16], got ", o.texel_scale));
-    const TexelConsistencyOptions& t = o.texel_consistency_options;
-    consensusBase(t.base_tolerance);
-    if (!(t.misregistration_px >= 0.0) || !(t.misregistration_px <= 16.0))
-        throw Error(cat("--misregistration expects 0 .. 16 pixels, got ", t.misregistration_px));
-    if (t.evidence_reduce < 0 || t.evidence_reduce > 2)
-        throw Error(cat("the consistency evidence is read at 1/1 or 1/2 of the photo size (0: by size), got 1/",
-                        t.evidence_reduce));
+    checkTexelConsistencyOptions(o.texel_consistency_options);
     const std::string ext = o.output.extension().string();
     if (ext != ".glb" && ext != ".obj")
         throw Error(cat("output ", o.output.string(), ": expected a .glb or .obj file name"));

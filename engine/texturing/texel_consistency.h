@@ -95,6 +95,9 @@ ConsistencyBlocks consistencyBlocks(const uint32_t* owner, int width, int height
 const std::vector<uint32_t>& consistencyLogTable();
 // The base tolerance in the shaders' log units.
 int consensusBase(double base_tolerance);
+// Throws vktex::Error naming the option out of range (the one check of these
+// options: the job and the sampler both call it).
+void checkTexelConsistencyOptions(const TexelConsistencyOptions& options);
 
 // Per block, (representative, verdict word) as texel_consensus.comp leaves it
 // (texel_consistency_shared.h: verdictRejected, verdictStatus, verdictSamples).
@@ -147,7 +150,6 @@ public:
     GpuTexelConsistency(const GpuTexelConsistency&) = delete;
     GpuTexelConsistency& operator=(const GpuTexelConsistency&) = delete;
 
-    size_t pageCount() const;
     const ConsistencyBlocks& blocks(size_t page) const;
     // The evidence pass's bindings (kTexelBindingSlots, kTexelBindingReps).
     const vk::Buffer& slots(size_t page) const;

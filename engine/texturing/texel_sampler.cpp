@@ -257,13 +257,7 @@ GpuTexelSampler::GpuTexelSampler(vk::Context& context, AtlasRaster& raster, cons
         if (options.chart_of_face.size() != mesh.faces.size())
             throw Error(cat("texel sampling: the consistency test needs a chart for each of the ", mesh.faces.size(),
                             " faces, got ", options.chart_of_face.size()));
-        consensusBase(options.consistency.base_tolerance);  // validates it
-        if (options.consistency.evidence_reduce < 0 || options.consistency.evidence_reduce > 2)
-            throw Error(cat("texel sampling: the consistency evidence is read at 1/1 or 1/2 of the photo size (or 0: "
-                            "by size), got 1/", options.consistency.evidence_reduce));
-        if (!(options.consistency.misregistration_px >= 0.0) || !(options.consistency.misregistration_px <= 16.0))
-            throw Error(cat("texel sampling: the misregistration allowance is ", options.consistency.misregistration_px,
-                            " pixels; expected 0 to 16"));
+        checkTexelConsistencyOptions(options.consistency);
     }
     std::vector<ConsistencyBlocks> consistency_blocks;
     s.face_count = static_cast<uint32_t>(mesh.faces.size());
